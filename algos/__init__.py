@@ -1,0 +1,1 @@
+"""dpig-repro: a reproduction of "Deterministic Policy Imitation Gradient Algorithm" (DPIG)."""

@@ -1,0 +1,113 @@
+"""The project's one command line: ``python -m algos <command> ...``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from algos.tasks import TASKS
+
+
+def _threads(args) -> None:
+    import torch
+
+    torch.set_num_threads(args.threads)
+
+
+def cmd_expert(args) -> None:
+    from algos.experts import expert_settings, train_expert
+
+    overrides = {"total_timesteps": args.timesteps} if args.timesteps else {}
+    if args.chunk:
+        overrides["chunk_timesteps"] = args.chunk
+    settings = expert_settings(args.task, args.settings, **overrides)
+    train_expert(args.task, args.out or Path("experts") / args.task, settings, args.seed, args.threads)
+
+
+def cmd_evaluate_expert(args) -> None:
+    from algos.experts import evaluate_expert, evaluation_settings
+
+    ev = evaluation_settings(args.settings)
+    if args.episodes:
+        ev["episodes"] = args.episodes
+    _threads(args)
+    perf = evaluate_expert(args.task, args.out or Path("experts") / args.task, ev["episodes"],
+                           ev["expert_seed"], ev["random_seed"], ev["deterministic"])
+    print(f"[evaluate {args.task}] expert {perf['expert']['mean']:.2f} +- {perf['expert']['std']:.2f}"
+          f"  random {perf['random']['mean']:.2f} +- {perf['random']['std']:.2f}"
+          f"  (n = {perf['expert']['n']})")
+
+
+def cmd_demos(args) -> None:
+    from algos.datasets import sample_dataset
+    from algos.experts import evaluation_settings
+
+    ev = evaluation_settings(args.settings)
+    _threads(args)
+    expert_dir = Path(args.expert or Path("experts") / args.task)
+    out = Path(args.out or expert_dir / "demos.npz")
+    sample_dataset(args.task, expert_dir, out, args.n, ev["dataset_seed"], ev["deterministic"])
+    print(f"[demos {args.task}] wrote {out}")
+
+
+def cmd_run(args) -> None:
+    from algos.run import run
+
+    run(args.algo, args.task, args.ds, args.seed, args.preset, args.out, threads=args.threads,
+        overrides=args.set, experts_root=args.experts)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m algos", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    def common(p, out_help):
+        p.add_argument("--task", required=True, choices=list(TASKS), help="task name")
+        p.add_argument("--out", type=Path, default=None, help=out_help)
+        p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+        p.add_argument("--settings", type=Path, default=Path("config/experts.yaml"),
+                       help="expert settings file (default config/experts.yaml)")
+
+    p = sub.add_parser("expert", help="train (or resume) a TRPO expert")
+    common(p, "expert directory (default experts/<task>)")
+    p.add_argument("--seed", type=int, default=0, help="training seed (default 0)")
+    p.add_argument("--timesteps", type=int, default=None, help="override total_timesteps")
+    p.add_argument("--chunk", type=int, default=None, help="override chunk_timesteps (checkpoint period)")
+    p.set_defaults(func=cmd_expert)
+
+    p = sub.add_parser("evaluate-expert", help="write performance.json (expert and random returns)")
+    common(p, "expert directory (default experts/<task>)")
+    p.add_argument("--episodes", type=int, default=None, help="override the number of episodes")
+    p.set_defaults(func=cmd_evaluate_expert)
+
+    p = sub.add_parser("demos", help="sample the expert dataset (largest size; smaller ones nest)")
+    common(p, "dataset file (default <expert>/demos.npz)")
+    p.add_argument("--expert", type=Path, default=None, help="expert directory (default experts/<task>)")
+    p.add_argument("--n", type=int, default=None, help="trajectories (default: the task's largest ds)")
+    p.set_defaults(func=cmd_demos)
+
+    p = sub.add_parser("run", help="one training run of an imitation method")
+    p.add_argument("--algo", required=True, help="ours | ours_nossf | ours_int | bc | gail | mgail")
+    p.add_argument("--task", required=True, choices=list(TASKS))
+    p.add_argument("--ds", type=int, required=True, help="number of expert trajectories")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--preset", default="laptop", help="config preset (config/presets/<name>.yaml)")
+    p.add_argument("--out", type=Path, default=None,
+                   help="run directory (default results/<preset>/<task>/ds<N>/<algo>/seed<K>)")
+    p.add_argument("--experts", type=Path, default=None, help="experts root (default: the preset's)")
+    p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a config value of the algorithm, e.g. --set dpig.hidden_rn=256")
+    p.set_defaults(func=cmd_run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        args.func(args)
+    except (FileNotFoundError, ValueError, KeyError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    return 0

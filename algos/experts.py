@@ -1,0 +1,259 @@
+"""TRPO experts (the paper's Section 4.1): resumable training, loading, and evaluation.
+
+An expert directory ``experts/<task>/`` holds
+
+- ``model.zip``: the sb3-contrib TRPO model;
+- ``vecnormalize.pkl``: its VecNormalize statistics (the policy acts on normalised observations);
+- ``training_log.csv``: one row per TRPO rollout (timesteps, episode return, steps/s);
+- ``train_config.yaml``: the settings it was trained with;
+- ``performance.json``: expert and uniform-random returns (mean, std, n, seeds): our Table 2.
+
+While training, ``checkpoint/`` holds the model and statistics of the last finished chunk.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+import yaml
+
+from algos.io import atomic_write_text
+from algos.tasks import get_task, make_env
+
+MODEL_FILE = "model.zip"
+STATS_FILE = "vecnormalize.pkl"
+LOG_FILE = "training_log.csv"
+PERF_FILE = "performance.json"
+LOG_COLUMNS = ("timesteps", "episodes", "ep_return_mean", "ep_len_mean", "steps_per_s", "wall_time_s")
+
+
+class ExpertFileError(FileNotFoundError):
+    """An expert file that is missing or unreadable."""
+
+
+def expert_settings(task: str, path: Path | str = "config/experts.yaml", **overrides: Any) -> dict:
+    """The TRPO settings of ``task``: the file's defaults, its per-task keys, then ``overrides``."""
+    spec = yaml.safe_load(Path(path).read_text())
+    get_task(task)
+    settings = {**spec["defaults"], **(spec["tasks"].get(task) or {}), **overrides}
+    unknown = set(settings) - set(spec["defaults"])
+    if unknown:
+        raise ValueError(f"{path}: unknown expert setting(s) {sorted(unknown)} for task {task!r}")
+    return settings
+
+
+def evaluation_settings(path: Path | str = "config/experts.yaml") -> dict:
+    return dict(yaml.safe_load(Path(path).read_text())["evaluation"])
+
+
+def _vec_env(task: str, n_envs: int, seed: int):
+    from stable_baselines3.common.env_util import make_vec_env
+
+    return make_vec_env(get_task(task).env_id, n_envs=n_envs, seed=seed)
+
+
+class _ProgressLog:
+    """Append one CSV row per TRPO rollout and print a progress line."""
+
+    def __init__(self, path: Path, task: str):
+        self.path, self.task = path, task
+        self.t0, self.steps0, self.episodes = time.perf_counter(), None, 0
+        if not path.exists():
+            path.write_text(",".join(LOG_COLUMNS) + "\n")
+
+    def truncate_after(self, timesteps: int) -> None:
+        """Drop rows logged after ``timesteps`` (a run killed mid-chunk logs rows it will redo)."""
+        lines = self.path.read_text().splitlines()
+        kept = [lines[0]] + [ln for ln in lines[1:] if int(ln.split(",")[0]) <= timesteps]
+        self.path.write_text("\n".join(kept) + "\n")
+        self.episodes = int(kept[-1].split(",")[1]) if len(kept) > 1 else 0
+
+    def callback(self):
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        log = self
+
+        class _Callback(BaseCallback):
+            def _on_step(self) -> bool:
+                log.episodes += int(np.sum(self.locals["dones"]))
+                return True
+
+            def _on_rollout_end(self) -> None:
+                log.write(self.model)
+
+        return _Callback()
+
+    def write(self, model) -> None:
+        now = time.perf_counter()
+        if self.steps0 is None:
+            self.steps0 = model.num_timesteps - model.n_steps * model.n_envs
+        rate = (model.num_timesteps - self.steps0) / max(now - self.t0, 1e-9)
+        infos = list(model.ep_info_buffer)
+        ret = float(np.mean([e["r"] for e in infos])) if infos else float("nan")
+        length = float(np.mean([e["l"] for e in infos])) if infos else float("nan")
+        row = (model.num_timesteps, self.episodes, f"{ret:.4f}", f"{length:.1f}", f"{rate:.1f}",
+               f"{now - self.t0:.1f}")
+        with self.path.open("a") as f:
+            f.write(",".join(map(str, row)) + "\n")
+        print(f"[expert {self.task}] steps {model.num_timesteps:>8d}  return {ret:9.2f}  "
+              f"steps/s {rate:7.1f}", flush=True)
+
+
+def train_expert(task: str, out: Path | str, settings: dict, seed: int = 0, threads: int = 1) -> Path:
+    """Train (or resume training) a TRPO expert of ``task`` into ``out``; return ``out``.
+
+    Training runs in chunks of ``settings['chunk_timesteps']``; after each chunk the model and its
+    VecNormalize statistics are saved to ``out/checkpoint``. Rerunning after a kill continues from the
+    last chunk (the environments restart from a seeded reset there, so a resumed expert is not bitwise
+    the one an uninterrupted run gives; an uninterrupted run with the same seed and threads is).
+    """
+    from sb3_contrib import TRPO
+    from stable_baselines3.common.logger import Logger
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    out = Path(out)
+    ckpt = out / "checkpoint"
+    if (out / MODEL_FILE).exists() and not ckpt.exists():
+        print(f"[expert {task}] {out / MODEL_FILE} exists; nothing to do")
+        return out
+    out.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(threads)
+    total, chunk = int(settings["total_timesteps"]), int(settings["chunk_timesteps"])
+    rollout = settings["n_envs"] * settings["n_steps"]
+    if chunk % rollout:
+        raise ValueError(f"chunk_timesteps {chunk} is not a multiple of n_envs * n_steps = {rollout}")
+    atomic_write_text(out / "train_config.yaml",
+                      yaml.safe_dump({"task": task, "seed": seed, "threads": threads, **settings}))
+    log = _ProgressLog(out / LOG_FILE, task)
+    hyper = {k: settings[k] for k in ("n_steps", "batch_size", "gamma", "gae_lambda", "cg_max_steps",
+                                      "cg_damping", "n_critic_updates", "learning_rate", "target_kl")}
+    if (ckpt / MODEL_FILE).exists():
+        venv = VecNormalize.load(str(ckpt / STATS_FILE), _vec_env(task, settings["n_envs"], seed))
+        model = TRPO.load(ckpt / MODEL_FILE, env=venv, device="cpu")
+        log.truncate_after(model.num_timesteps)
+        print(f"[expert {task}] resuming at {model.num_timesteps} steps")
+    else:
+        log.truncate_after(0)
+        venv = VecNormalize(_vec_env(task, settings["n_envs"], seed))
+        model = TRPO("MlpPolicy", venv, seed=seed, device="cpu",
+                     policy_kwargs={"net_arch": list(settings["net_arch"])}, **hyper)
+    model.set_logger(Logger(folder=None, output_formats=[]))
+    while model.num_timesteps < total:
+        model.learn(min(chunk, total - model.num_timesteps), reset_num_timesteps=False,
+                    callback=log.callback())
+        ckpt.mkdir(exist_ok=True)
+        model.save(ckpt / MODEL_FILE)
+        venv.save(str(ckpt / STATS_FILE))
+    model.save(out / MODEL_FILE)
+    venv.save(str(out / STATS_FILE))
+    shutil.rmtree(ckpt, ignore_errors=True)
+    return out
+
+
+@dataclass
+class Expert:
+    """A trained expert acting on raw observations.
+
+    :param model: the TRPO model.
+    :param obs_mean: VecNormalize observation mean, shape (obs_dim,).
+    :param obs_var: VecNormalize observation variance, shape (obs_dim,).
+    :param clip_obs: VecNormalize's clipping bound.
+    :param epsilon: VecNormalize's epsilon.
+    """
+
+    model: Any
+    obs_mean: np.ndarray
+    obs_var: np.ndarray
+    clip_obs: float
+    epsilon: float
+
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
+        z = (obs - self.obs_mean) / np.sqrt(self.obs_var + self.epsilon)
+        return np.clip(z, -self.clip_obs, self.clip_obs).astype(np.float32)
+
+    def act(self, obs: np.ndarray, deterministic: bool = True) -> np.ndarray:
+        """Action for raw observation(s) ``obs`` (obs_dim,) or (n, obs_dim), clipped to the bounds."""
+        action, _ = self.model.predict(self.normalize(obs), deterministic=deterministic)
+        space = self.model.action_space
+        return np.clip(action, space.low, space.high)
+
+
+def load_expert(path: Path | str) -> Expert:
+    """Load ``path/model.zip`` and ``path/vecnormalize.pkl``; a missing file is a clear error."""
+    import pickle
+
+    from sb3_contrib import TRPO
+
+    path = Path(path)
+    for name in (MODEL_FILE, STATS_FILE):
+        if not (path / name).is_file():
+            raise ExpertFileError(f"expert file {path / name} is missing; train it with "
+                                  f"`python -m algos expert --task <task> --out {path}`")
+    model = TRPO.load(path / MODEL_FILE, device="cpu")
+    with (path / STATS_FILE).open("rb") as f:
+        stats = pickle.load(f)
+    return Expert(model, stats.obs_rms.mean.copy(), stats.obs_rms.var.copy(),
+                  float(stats.clip_obs), float(stats.epsilon))
+
+
+def rollout_returns(task: str, act, episodes: int, seed: int) -> list[float]:
+    """Returns of ``episodes`` episodes of ``act(obs) -> action``; episode i is reset with seed + i."""
+    env = make_env(task)
+    returns = []
+    for i in range(episodes):
+        obs, _ = env.reset(seed=seed + i)
+        total, done = 0.0, False
+        while not done:
+            obs, reward, terminated, truncated, _ = env.step(act(obs))
+            total += float(reward)
+            done = terminated or truncated
+        returns.append(total)
+    env.close()
+    return returns
+
+
+def _summary(returns: list[float], seed: int) -> dict:
+    return {"mean": float(np.mean(returns)), "std": float(np.std(returns)), "n": len(returns),
+            "seeds": [seed, seed + len(returns) - 1], "returns": [round(r, 4) for r in returns]}
+
+
+def evaluate_expert(task: str, path: Path | str, episodes: int, expert_seed: int, random_seed: int,
+                    deterministic: bool = True) -> dict:
+    """Write ``path/performance.json`` (expert and uniform-random returns) and return its content."""
+    path = Path(path)
+    expert = load_expert(path)
+    env = make_env(task)
+    space = env.action_space
+    space.seed(random_seed)
+    perf = {
+        "task": task,
+        "env_id": get_task(task).env_id,
+        "expert_mode": "deterministic" if deterministic else "stochastic",
+        "expert": _summary(rollout_returns(task, lambda o: expert.act(o, deterministic), episodes,
+                                           expert_seed), expert_seed),
+        "random": _summary(rollout_returns(task, lambda o: space.sample(), episodes, random_seed),
+                           random_seed),
+        "random_action_seed": random_seed,
+    }
+    atomic_write_text(path / PERF_FILE, json.dumps(perf, indent=1) + "\n")
+    return perf
+
+
+def read_performance(path: Path | str) -> dict:
+    """Read ``performance.json`` of an expert directory, naming the file if it is missing or bad."""
+    file = Path(path) / PERF_FILE
+    if not file.is_file():
+        raise ExpertFileError(f"{file} is missing; create it with `python -m algos evaluate-expert`")
+    try:
+        perf = json.loads(file.read_text())
+        float(perf["expert"]["mean"]), float(perf["random"]["mean"])
+    except (ValueError, KeyError, TypeError) as err:
+        raise ExpertFileError(f"{file} is not a valid performance file: {err!r}") from None
+    return perf

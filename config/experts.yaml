@@ -1,0 +1,36 @@
+# TRPO expert settings (sb3-contrib TRPO + VecNormalize), the paper's Section 4.1.
+# Source of `defaults`: rl-baselines3-zoo, hyperparams/trpo.yml, its tuned MuJoCo entry
+# (HalfCheetah/Hopper/Walker2d/Ant share it). Per-task keys override it and say why.
+defaults:
+  n_envs: 2
+  n_steps: 1024
+  batch_size: 128
+  gamma: 0.99
+  gae_lambda: 0.95
+  cg_max_steps: 25
+  cg_damping: 0.1
+  n_critic_updates: 20
+  learning_rate: 1.0e-3
+  target_kl: 0.01            # sb3-contrib's default; the zoo sets it only for HalfCheetah
+  total_timesteps: 1000000
+  net_arch: [64, 64]         # SB3's MlpPolicy default for on-policy algorithms (tanh)
+  chunk_timesteps: 102400    # checkpoint every this many steps (a multiple of n_envs * n_steps)
+tasks:
+  reacher:
+    # No zoo entry. We keep the MuJoCo defaults and give it the same 1M-step budget; Reacher's
+    # 50-step episodes make that ~20k episodes.
+    {}
+  halfcheetah:
+    target_kl: 0.04          # zoo
+  hopper: {}
+  walker2d: {}
+  ant: {}
+  humanoid:
+    total_timesteps: 2000000 # zoo trains Humanoid for 2M steps
+# How experts are evaluated and how datasets are sampled (same mode for both).
+evaluation:
+  deterministic: true        # the expert acts with its mean action, for performance.json and datasets
+  episodes: 50               # expert and random-policy episodes in performance.json
+  expert_seed: 100000        # episode i is reset with seed expert_seed + i
+  random_seed: 200000
+  dataset_seed: 300000
