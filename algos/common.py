@@ -1,0 +1,184 @@
+"""What every imitation method shares: networks, the replay buffer, evaluation and the run log."""
+
+from __future__ import annotations
+
+import csv
+import io
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+from algos.experts import rollout_returns
+from algos.io import atomic_write_text
+
+LOG_COLUMNS = ("interactions", "episodes", "updates", "cpu_time_s", "wall_time_s", "return_mean",
+               "return_std", "prr")
+TIMING_COLUMNS = ("cpu_time_s", "wall_time_s")
+
+
+def mlp(in_dim: int, hidden: Sequence[int], out_dim: int, leaky_slope: float) -> nn.Sequential:
+    """Leaky-ReLU perceptron, Xavier (Glorot) uniform weights and zero biases (Appendix B)."""
+    layers: list[nn.Module] = []
+    for width in hidden:
+        layers += [nn.Linear(in_dim, width), nn.LeakyReLU(leaky_slope)]
+        in_dim = width
+    layers.append(nn.Linear(in_dim, out_dim))
+    for layer in layers:
+        if isinstance(layer, nn.Linear):
+            nn.init.xavier_uniform_(layer.weight)
+            nn.init.zeros_(layer.bias)
+    return nn.Sequential(*layers)
+
+
+class DeterministicPolicy(nn.Module):
+    """The paper's DPN: obs (B, obs_dim) -> action (B, act_dim), tanh scaled to the action bounds.
+
+    ``obs_mean`` and ``obs_std`` standardise the input (zeros and ones when observations are raw), so the
+    saved policy acts on raw observations.
+    """
+
+    def __init__(self, obs_dim: int, act_dim: int, hidden: Sequence[int], leaky_slope: float,
+                 low: np.ndarray, high: np.ndarray):
+        super().__init__()
+        self.net = mlp(obs_dim, hidden, act_dim, leaky_slope)
+        low_t, high_t = torch.as_tensor(low, dtype=torch.float32), torch.as_tensor(high, dtype=torch.float32)
+        self.register_buffer("act_center", (high_t + low_t) / 2)
+        self.register_buffer("act_scale", (high_t - low_t) / 2)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.act_center + self.act_scale * torch.tanh(self.net(obs))
+
+
+class ObsNormalizer(nn.Module):
+    """Fixed standardisation s -> (s - mean) / std; identity for raw observations."""
+
+    def __init__(self, mean: np.ndarray, std: np.ndarray):
+        super().__init__()
+        self.register_buffer("mean", torch.as_tensor(mean, dtype=torch.float32))
+        self.register_buffer("std", torch.as_tensor(std, dtype=torch.float32))
+
+    @classmethod
+    def from_config(cls, mode: str, expert_states: np.ndarray) -> "ObsNormalizer":
+        """``none``: identity; ``expert``: the expert data's mean and std (std floored at 1e-6)."""
+        dim = expert_states.shape[1]
+        if mode == "none":
+            return cls(np.zeros(dim), np.ones(dim))
+        return cls(expert_states.mean(0), np.maximum(expert_states.std(0), 1e-6))
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return (obs - self.mean) / self.std
+
+
+class ReplayBuffer:
+    """FIFO buffer of state-action pairs held as tensors on ``device``.
+
+    :param capacity: the most pairs kept; the oldest is overwritten first.
+    """
+
+    def __init__(self, capacity: int, obs_dim: int, act_dim: int, device: torch.device):
+        self.capacity, self.size, self.next = capacity, 0, 0
+        self.states = torch.zeros(capacity, obs_dim, device=device)
+        self.actions = torch.zeros(capacity, act_dim, device=device)
+
+    def add(self, state: torch.Tensor, action: torch.Tensor) -> None:
+        self.states[self.next], self.actions[self.next] = state, action
+        self.next = (self.next + 1) % self.capacity
+        self.size = min(self.size + 1, self.capacity)
+
+    def sample_indices(self, n: int, generator: torch.Generator) -> torch.Tensor:
+        """``n`` indices drawn uniformly with replacement from the filled part."""
+        return torch.randint(self.size, (n,), generator=generator, device=self.states.device)
+
+    def state_dict(self) -> dict:
+        return {"states": self.states[:self.size].cpu(), "actions": self.actions[:self.size].cpu(),
+                "size": self.size, "next": self.next}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.size, self.next = state["size"], state["next"]
+        self.states[:self.size] = state["states"].to(self.states.device)
+        self.actions[:self.size] = state["actions"].to(self.actions.device)
+
+
+class TrainingClock:
+    """Process CPU time and wall time spent training; ``paused()`` excludes evaluation."""
+
+    def __init__(self, cpu_s: float = 0.0, wall_s: float = 0.0):
+        self.cpu_s, self.wall_s = cpu_s, wall_s
+        self._cpu0, self._wall0 = time.process_time(), time.perf_counter()
+
+    def read(self) -> tuple[float, float]:
+        return (self.cpu_s + time.process_time() - self._cpu0,
+                self.wall_s + time.perf_counter() - self._wall0)
+
+    def pause(self) -> None:
+        self.cpu_s, self.wall_s = self.read()
+
+    def resume(self) -> None:
+        self._cpu0, self._wall0 = time.process_time(), time.perf_counter()
+
+
+def evaluate(task: str, policy: nn.Module, episodes: int, seed: int, device: torch.device) -> list[float]:
+    """Returns of ``episodes`` deterministic episodes of ``policy`` (raw obs in), seeds seed + i."""
+
+    @torch.no_grad()
+    def act(obs: np.ndarray) -> np.ndarray:
+        return policy(torch.as_tensor(obs, dtype=torch.float32, device=device)).cpu().numpy()
+
+    was_training = policy.training
+    policy.eval()
+    returns = rollout_returns(task, act, episodes, seed)
+    policy.train(was_training)
+    return returns
+
+
+def prr(return_mean: float, performance: dict) -> float:
+    """Performance recovery rate (C - C_random) / (C_expert - C_random) from ``performance.json``."""
+    random_mean, expert_mean = performance["random"]["mean"], performance["expert"]["mean"]
+    return (return_mean - random_mean) / (expert_mean - random_mean)
+
+
+class RunLog:
+    """Rows of ``log.csv`` (one per evaluation), kept in memory and in the checkpoint.
+
+    ``progress.csv`` mirrors the rows while a run goes on; ``log.csv`` is written once, atomically, at
+    the end, so a half-finished run never passes for a finished one.
+    """
+
+    def __init__(self, run_dir: Path, extra_columns: Sequence[str], rows: list[dict] | None = None):
+        self.run_dir, self.columns = run_dir, (*LOG_COLUMNS, *extra_columns)
+        self.rows: list[dict] = rows or []
+
+    def _csv(self) -> str:
+        out = io.StringIO()
+        writer = csv.DictWriter(out, fieldnames=self.columns, lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(self.rows)
+        return out.getvalue()
+
+    def append(self, row: dict, tag: str, updates_per_s: float) -> None:
+        missing = set(self.columns) - set(row)
+        if missing:
+            raise KeyError(f"log row lacks columns {sorted(missing)}")
+        self.rows.append({k: row[k] for k in self.columns})
+        atomic_write_text(self.run_dir / "progress.csv", self._csv())
+        print(f"[{tag}] interactions {row['interactions']:>8d}  return {row['return_mean']:9.2f}  "
+              f"PRR {row['prr']:6.3f}  updates/s {updates_per_s:6.1f}", flush=True)
+
+    def finish(self) -> None:
+        atomic_write_text(self.run_dir / "log.csv", self._csv())
+        (self.run_dir / "progress.csv").unlink(missing_ok=True)
+
+
+def rng_state(np_rng: np.random.Generator, generator: torch.Generator) -> dict:
+    return {"numpy": np_rng.bit_generator.state, "torch": generator.get_state(),
+            "torch_global": torch.get_rng_state()}
+
+
+def set_rng_state(state: dict, np_rng: np.random.Generator, generator: torch.Generator) -> None:
+    np_rng.bit_generator.state = state["numpy"]
+    generator.set_state(state["torch"])
+    torch.set_rng_state(state["torch_global"])

@@ -1,0 +1,110 @@
+"""Presets: the one validated place where a run's settings come from.
+
+A preset (``config/presets/<name>.yaml``) says what to run (tasks, dataset sizes, seeds, methods) and
+with which settings; ``config/schema.yaml`` is its JSON schema. ``run_config`` resolves the settings of
+one run: the preset's common keys, its section of the run's algorithm with the task's overrides applied,
+and the command line's ``--set KEY=VALUE`` overrides, validated again after every change.
+"""
+
+from __future__ import annotations
+
+import copy
+from functools import cache
+from pathlib import Path
+
+import jsonschema
+import yaml
+
+from algos.tasks import get_task
+
+CONFIG_DIR = Path(__file__).resolve().parent.parent / "config"
+ALGOS = ("ours", "ours_nossf", "ours_int", "bc", "gail", "mgail")
+DISPLAY_NAMES = {"ours": "Ours", "ours_nossf": "Ours\\SSF", "ours_int": "Ours\\int", "bc": "BC",
+                 "gail": "GAIL", "mgail": "MGAIL"}
+SECTION = {"ours": "dpig", "ours_nossf": "dpig", "ours_int": "dpig", "bc": "bc", "gail": "gail",
+           "mgail": "mgail"}
+
+
+class ConfigError(ValueError):
+    """A preset or override that does not fit the schema or the task registry."""
+
+
+@cache
+def _schema() -> dict:
+    return yaml.safe_load((CONFIG_DIR / "schema.yaml").read_text())
+
+
+def validate_preset(preset: dict, source: str) -> dict:
+    """Check ``preset`` against the schema and the task registry; name the key that is wrong."""
+    try:
+        jsonschema.validate(preset, _schema())
+    except jsonschema.ValidationError as err:
+        where = ".".join(map(str, err.absolute_path)) or "(top level)"
+        raise ConfigError(f"{source}: {where}: {err.message}") from None
+    for task in preset["tasks"]:
+        allowed = get_task(task).dataset_sizes
+        sizes = preset["ds"].get(task)
+        if not sizes:
+            raise ConfigError(f"{source}: ds.{task}: missing; allowed sizes {list(allowed)}")
+        bad = [n for n in sizes if n not in allowed]
+        if bad:
+            raise ConfigError(f"{source}: ds.{task}: {bad} not in the task's sizes {list(allowed)}")
+    return preset
+
+
+def load_preset(name: str) -> dict:
+    """The validated preset ``name``; an unknown name lists the known ones."""
+    path = CONFIG_DIR / "presets" / f"{name}.yaml"
+    if not path.is_file():
+        known = sorted(p.stem for p in (CONFIG_DIR / "presets").glob("*.yaml"))
+        raise ConfigError(f"unknown preset {name!r}; known presets: {', '.join(known)}")
+    return validate_preset(yaml.safe_load(path.read_text()), str(path))
+
+
+def _set(tree: dict, dotted: str, value) -> None:
+    keys = dotted.split(".")
+    node = tree
+    for key in keys[:-1]:
+        if not isinstance(node.get(key), dict):
+            raise ConfigError(f"override {dotted!r}: {key!r} is not a section")
+        node = node[key]
+    if keys[-1] not in node:
+        raise ConfigError(f"override {dotted!r}: unknown key {keys[-1]!r}; known: {sorted(node)}")
+    node[keys[-1]] = value
+
+
+def _parse_value(raw: str):
+    """A YAML value; YAML 1.1 reads ``3e-4`` as a string, so numbers are tried first."""
+    try:
+        return float(raw) if any(c in raw.lower() for c in ".e") else int(raw)
+    except ValueError:
+        return yaml.safe_load(raw)
+
+
+def run_config(preset_name: str, algo: str, task: str, ds: int, seed: int,
+               overrides: list[str] = ()) -> dict:
+    """The resolved settings of one run, as written to its ``config.yaml``."""
+    if algo not in ALGOS:
+        raise ConfigError(f"unknown algorithm {algo!r}; known: {', '.join(ALGOS)}")
+    spec = get_task(task)
+    if ds not in spec.dataset_sizes:
+        raise ConfigError(f"ds {ds} is not one of {task}'s dataset sizes {list(spec.dataset_sizes)}")
+    preset = copy.deepcopy(load_preset(preset_name))
+    section = SECTION[algo]
+    if section not in preset:
+        raise ConfigError(f"preset {preset_name!r} has no {section!r} section for algorithm {algo!r}")
+    for name in ("dpig", "bc", "gail", "mgail"):  # per-task values first, the command line after them
+        if name in preset:
+            preset[name].update(preset[name].pop("task_overrides", {}).get(task, {}))
+    for item in overrides:
+        key, sep, raw = item.partition("=")
+        if not sep:
+            raise ConfigError(f"override {item!r} is not KEY=VALUE")
+        _set(preset, key, _parse_value(raw))
+    validate_preset(preset, f"preset {preset_name!r} with overrides {list(overrides)}")
+    settings = preset[section]
+    return {
+        "algo": algo, "task": task, "env_id": spec.env_id, "ds": ds, "seed": seed,
+        "preset": preset_name, "experts_root": preset["experts_root"], "deviations": preset["deviations"],
+        **preset["common"], section: settings,
+    }

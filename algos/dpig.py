@@ -1,0 +1,245 @@
+"""Ours (DPIG + state screening function) and its ablations Ours\\SSF and Ours\\int: Algorithm 1.
+
+Three networks, named as in the paper:
+
+- ``policy`` (DPN), mu_theta: state -> action, tanh scaled to the action bounds;
+- ``reward_net`` (RN), R_omega(s, a) = sigmoid(logit), trained by Eq. (9);
+- ``screening_net`` (SSN), V_eta(s) = sigmoid(logit), trained by Eq. (10); the SSF weight is
+  v(s) = 1 / (-log V(s) + eps).
+
+Per environment step: act a_t = mu(s_t), store (s_t, a_t) in B_beta, update R and V on N expert and N
+learner pairs, then update the policy by DPIG, the gradient of Eq. (11):
+mean_k v(s_k) * grad_a log R(s_k, a)|a=mu(s_k) * grad_theta mu(s_k).
+
+The variants differ only where marked ``# VARIANT``: ``ours_nossf`` uses v = 1; ``ours_int`` draws the
+policy's states s_k from B_E (and uses v = 1).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from algos.common import (DeterministicPolicy, ObsNormalizer, ReplayBuffer, RunLog,
+                          TrainingClock, evaluate, mlp, prr, rng_state, set_rng_state)
+from algos.datasets import Dataset
+from algos.tasks import get_task, make_env
+
+EXTRA_COLUMNS = ("reward_loss", "screening_loss", "policy_loss", "v_mean")
+STAT_NAMES = EXTRA_COLUMNS  # the order of the values update() returns
+TRAIN_SEED_OFFSET = 10_000  # training episode e of seed k resets with seed k * 1_000_000 + offset + e
+
+
+class TrainingDiverged(RuntimeError):
+    """A NaN or inf in a loss or an action; the last good checkpoint is kept."""
+
+
+def _rmsprop(params, cfg: dict) -> torch.optim.RMSprop:
+    return torch.optim.RMSprop(params, lr=cfg["lr"], alpha=cfg["rms_decay"], eps=cfg["rms_eps"],
+                               foreach=True)
+
+
+class DPIG:
+    """The networks, buffers and optimisers of one run, and the update of Algorithm 1 (lines 11-18).
+
+    :param cfg: the ``dpig`` section of a run config.
+    :param algo: ``ours``, ``ours_nossf`` or ``ours_int``.
+    :param expert_states: B_E's states, raw, (n_E, obs_dim).
+    :param expert_actions: B_E's actions, (n_E, act_dim).
+    :param capacity: replay buffer size (the config's buffer_size, or fewer if the run is shorter).
+    """
+
+    def __init__(self, cfg: dict, algo: str, task: str, expert_states: np.ndarray,
+                 expert_actions: np.ndarray, capacity: int, device: torch.device, seed: int):
+        spec, env = get_task(task), make_env(task)
+        low, high = env.action_space.low, env.action_space.high
+        env.close()
+        torch.manual_seed(seed)
+        self.cfg, self.algo, self.device = cfg, algo, device
+        self.normalizer = ObsNormalizer.from_config(cfg["obs_norm"], expert_states).to(device)
+        slope = cfg["leaky_slope"]
+        self.policy = DeterministicPolicy(spec.obs_dim, spec.act_dim, cfg["policy_hidden"], slope,
+                                          low, high).to(device)
+        self.reward_net = mlp(spec.obs_dim + spec.act_dim, cfg["reward_hidden"], 1, slope).to(device)
+        self.screening_net = mlp(spec.obs_dim, cfg["screening_hidden"], 1, slope).to(device)
+        self.policy_opt = _rmsprop(self.policy.parameters(), cfg)
+        self.reward_opt = _rmsprop(self.reward_net.parameters(), cfg)
+        self.screening_opt = _rmsprop(self.screening_net.parameters(), cfg)
+        with torch.no_grad():
+            self.expert_states = self.normalizer(torch.as_tensor(expert_states, device=device))
+        self.expert_actions = torch.as_tensor(expert_actions, device=device)
+        self.buffer = ReplayBuffer(capacity, spec.obs_dim, spec.act_dim, device)
+        self.generator = torch.Generator(device=device)
+        self.generator.manual_seed(seed)
+        self.use_ssf = algo == "ours"  # VARIANT: Ours\SSF and Ours\int use v = 1
+
+    # Algorithm 1, line 8 ------------------------------------------------------------------------
+    @torch.no_grad()
+    def act(self, obs: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
+        """The normalised state (obs_dim,) and the policy's action (act_dim,) for a raw ``obs``."""
+        state = self.normalizer(torch.as_tensor(obs, dtype=torch.float32, device=self.device))
+        return state, self.policy(state)
+
+    def acting_policy(self) -> nn.Module:
+        """Raw observation -> action: the normaliser followed by the policy (what is saved)."""
+        return nn.Sequential(self.normalizer, self.policy)
+
+    # Algorithm 1, line 16 -----------------------------------------------------------------------
+    def sample_policy_states(self, n: int) -> torch.Tensor:
+        """The states s_k of the policy step, (n, obs_dim)."""
+        if self.algo == "ours_int":  # VARIANT: Ours\int samples the policy's states from B_E
+            idx = torch.randint(len(self.expert_states), (n,), generator=self.generator, device=self.device)
+            return self.expert_states[idx]
+        return self.buffer.states[self.buffer.sample_indices(n, self.generator)]
+
+    def ssf_weight(self, states: torch.Tensor) -> torch.Tensor:
+        """v(s) = 1 / (-log V(s) + eps), (n,); a weight only: no gradient flows into the SSN."""
+        if not self.use_ssf:
+            return torch.ones(len(states), device=self.device)
+        with torch.no_grad():
+            neg_log_v = F.softplus(-self.screening_net(states).squeeze(-1))  # -log sigmoid(logit)
+            return 1.0 / (neg_log_v + self.cfg["ssf_eps"])
+
+    def update(self) -> torch.Tensor:
+        """One update of R, V and the policy (Algorithm 1, lines 11-18).
+
+        Returns a (4,) tensor: reward loss -K_r, screening loss -K_v, policy loss -K_mu, mean v.
+        """
+        n = self.cfg["batch_size"]
+        # Lines 11-12: N expert pairs from B_E, N learner pairs from B_beta.
+        i_e = torch.randint(len(self.expert_states), (n,), generator=self.generator, device=self.device)
+        i_b = self.buffer.sample_indices(n, self.generator)
+        s_e, a_e = self.expert_states[i_e], self.expert_actions[i_e]
+        s_b, a_b = self.buffer.states[i_b], self.buffer.actions[i_b]
+        # Lines 13-15: ascend K_r (Eq. 9) and K_v (Eq. 10); log sigmoid(x) = -softplus(-x) and
+        # log(1 - sigmoid(x)) = -softplus(x). One forward pass per net over expert and learner rows.
+        r_logit = self.reward_net(torch.cat([torch.cat([s_e, a_e], 1), torch.cat([s_b, a_b], 1)]))
+        reward_loss = F.softplus(-r_logit[:n]).mean() + F.softplus(r_logit[n:]).mean()
+        v_logit = self.screening_net(torch.cat([s_e, s_b]))
+        screening_loss = F.softplus(-v_logit[:n]).mean() + F.softplus(v_logit[n:]).mean()
+        self.reward_opt.zero_grad(set_to_none=True)
+        self.screening_opt.zero_grad(set_to_none=True)
+        (reward_loss + screening_loss).backward()  # the two nets share no parameters
+        self.reward_opt.step()
+        self.screening_opt.step()
+        # Lines 16-18: DPIG with the updated R and V (Eq. 11).
+        s_k = self.sample_policy_states(n)
+        v = self.ssf_weight(s_k)
+        log_r = -F.softplus(-self.reward_net(torch.cat([s_k, self.policy(s_k)], 1)).squeeze(-1))
+        policy_loss = -(v * log_r).mean()
+        params = list(self.policy.parameters())
+        # Only the policy's gradient is computed: R's parameters get none from this step.
+        for p, g in zip(params, torch.autograd.grad(policy_loss, params)):
+            p.grad = g
+        self.policy_opt.step()
+        return torch.stack([reward_loss.detach(), screening_loss.detach(), policy_loss.detach(),
+                            v.mean()])
+
+    def state_dict(self) -> dict:
+        return {name: getattr(self, name).state_dict() for name in (
+            "policy", "reward_net", "screening_net", "policy_opt", "reward_opt", "screening_opt",
+            "buffer")}
+
+    def load_state_dict(self, state: dict) -> None:
+        for name, value in state.items():
+            getattr(self, name).load_state_dict(value)
+
+
+def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None:
+    """Run Algorithm 1 for ``cfg`` into ``run_dir`` (resuming from its checkpoint if there is one)."""
+    d, task, algo, seed = cfg["dpig"], cfg["task"], cfg["algo"], cfg["seed"]
+    spec, device = get_task(task), torch.device(cfg["device"])
+    max_interactions = d["max_interactions"] or d["episodes"] * spec.max_episode_steps
+    expert_states, expert_actions = dataset.states_actions()
+    agent = DPIG(d, algo, task, expert_states, expert_actions,
+                 min(d["buffer_size"], max_interactions), device, seed)
+    np_rng = np.random.default_rng(seed)
+    ckpt_path = run_dir / "checkpoint.pt"
+    counters = {"interactions": 0, "episodes": 0, "updates": 0}
+    stats_sum, stats_n = torch.zeros(len(STAT_NAMES), device=device), 0
+    log = RunLog(run_dir, EXTRA_COLUMNS)
+    clock = TrainingClock()
+    if ckpt_path.exists():
+        ckpt = torch.load(ckpt_path, weights_only=False)
+        agent.load_state_dict(ckpt["agent"])
+        set_rng_state(ckpt["rng"], np_rng, agent.generator)
+        counters, stats_sum, stats_n = ckpt["counters"], ckpt["stats_sum"].to(device), ckpt["stats_n"]
+        log = RunLog(run_dir, EXTRA_COLUMNS, ckpt["rows"])
+        clock = TrainingClock(*ckpt["clock"])
+        print(f"[{algo} {task}] resuming at {counters['interactions']} interactions")
+    tag = f"{algo} {task} ds{cfg['ds']} seed{seed}"
+    last_log = {"updates": counters["updates"], "wall": clock.read()[1]}
+
+    def log_row() -> None:
+        nonlocal stats_sum, stats_n
+        clock.pause()
+        returns = evaluate(task, agent.acting_policy(), cfg["eval_episodes"], cfg["eval_seed"], device)
+        cpu_s, wall_s = clock.read()
+        means = (stats_sum / max(stats_n, 1)).tolist() if stats_n else [float("nan")] * len(STAT_NAMES)
+        row = {**counters, "cpu_time_s": round(cpu_s, 3), "wall_time_s": round(wall_s, 3),
+               "return_mean": float(np.mean(returns)), "return_std": float(np.std(returns)),
+               "prr": prr(float(np.mean(returns)), performance), **dict(zip(STAT_NAMES, means))}
+        rate = (counters["updates"] - last_log["updates"]) / max(wall_s - last_log["wall"], 1e-9)
+        last_log.update(updates=counters["updates"], wall=wall_s)
+        log.append(row, tag, rate)
+        stats_sum, stats_n = torch.zeros_like(stats_sum), 0
+        clock.resume()
+
+    def checkpoint() -> None:
+        clock.pause()
+        torch.save({"agent": agent.state_dict(), "rng": rng_state(np_rng, agent.generator),
+                    "counters": dict(counters), "stats_sum": stats_sum.cpu(), "stats_n": stats_n,
+                    "rows": log.rows, "clock": (clock.cpu_s, clock.wall_s)}, ckpt_path.with_suffix(".tmp"))
+        ckpt_path.with_suffix(".tmp").replace(ckpt_path)
+        clock.resume()
+
+    if not log.rows:
+        log_row()
+    env = make_env(task)
+    last_ckpt = counters["interactions"]
+    while counters["episodes"] < d["episodes"] and counters["interactions"] < max_interactions:
+        obs, _ = env.reset(seed=seed * 1_000_000 + TRAIN_SEED_OFFSET + counters["episodes"])
+        done = False
+        while not done and counters["interactions"] < max_interactions:
+            state, action = agent.act(obs)
+            if d["action_noise"] > 0:
+                noise = np_rng.normal(0.0, d["action_noise"], size=action.shape).astype(np.float32)
+                action = torch.clamp(action + torch.as_tensor(noise, device=device),
+                                     agent.policy.act_center - agent.policy.act_scale,
+                                     agent.policy.act_center + agent.policy.act_scale)
+            action_np = action.cpu().numpy()
+            if not np.isfinite(action_np).all():
+                raise TrainingDiverged(f"{tag}: non-finite action at interaction "
+                                       f"{counters['interactions']}; last good checkpoint {ckpt_path}")
+            obs, _, terminated, truncated, _ = env.step(action_np)
+            done = terminated or truncated
+            agent.buffer.add(state, action)  # Algorithm 1, line 10: the pair (s_t, a_t)
+            counters["interactions"] += 1
+            stats = agent.update()
+            counters["updates"] += 1
+            if not torch.isfinite(stats).all():
+                bad = [n for n, x in zip(STAT_NAMES, stats.tolist()) if not np.isfinite(x)]
+                raise TrainingDiverged(f"{tag}: non-finite {', '.join(bad)} at interaction "
+                                       f"{counters['interactions']} (update {counters['updates']}); "
+                                       f"last good checkpoint {ckpt_path}")
+            stats_sum += stats
+            stats_n += 1
+            if counters["interactions"] % cfg["eval_every"] == 0:
+                log_row()
+        counters["episodes"] += done
+        if counters["interactions"] - last_ckpt >= d["checkpoint_every"] and done:
+            checkpoint()
+            last_ckpt = counters["interactions"]
+    env.close()
+    if log.rows[-1]["interactions"] != counters["interactions"]:
+        log_row()
+    torch.save({"policy": agent.acting_policy().state_dict(), "obs_dim": spec.obs_dim,
+                "act_dim": spec.act_dim, "hidden": d["policy_hidden"], "leaky_slope": d["leaky_slope"]},
+               run_dir / "policy.pt")
+    log.finish()
+    ckpt_path.unlink(missing_ok=True)
+

@@ -1,0 +1,38 @@
+name: laptop
+description: Reacher and Hopper, ds 4 and 25, 3 seeds, on a 2-core laptop with the shipped experts.
+deviations:
+  - "Gymnasium -v5 tasks instead of Gym -v1 (observation sizes differ for Reacher)"
+  - "leaky ReLU slope 0.01 (not given in the paper); biases initialised to zero, weights Xavier uniform"
+  - "PyTorch RMSProp (mean square starts at 0, eps outside the root) instead of TensorFlow's"
+  - "reward and screening nets 2x256 instead of 2x1000 (to fit a 2-core budget)"
+  - "training stops at max_interactions (Reacher 20k, Hopper 50k) instead of M = 2000 episodes"
+experts_root: experts
+tasks: [reacher, hopper]
+ds:
+  reacher: [4, 25]
+  hopper: [4, 25]
+seeds: [0, 1, 2]
+algos: [ours, ours_nossf, ours_int, bc, gail]
+common:
+  eval_every: 2000
+  eval_episodes: 5
+  eval_seed: 900000
+  device: cpu
+dpig:
+  policy_hidden: [100, 100]
+  reward_hidden: [256, 256]
+  screening_hidden: [256, 256]
+  leaky_slope: 0.01
+  lr: 1.0e-4
+  rms_decay: 0.99
+  rms_eps: 1.0e-10
+  batch_size: 64
+  buffer_size: 500000
+  ssf_eps: 1.0e-2
+  action_noise: 0.0
+  obs_norm: none
+  episodes: 2000
+  max_interactions: 20000
+  checkpoint_every: 10000
+  task_overrides:
+    hopper: {max_interactions: 50000}

@@ -1,0 +1,32 @@
+name: smoke
+description: Every rule of the DAG with tiny budgets and its own tiny experts; for CI.
+deviations:
+  - "tiny experts (a few thousand TRPO steps), not experts"
+  - "reward and screening nets 2x32, policy 2x16; a few hundred interactions"
+experts_root: results/smoke/experts
+tasks: [reacher]
+ds:
+  reacher: [4]
+seeds: [0]
+algos: [ours, ours_nossf, ours_int]
+common:
+  eval_every: 100
+  eval_episodes: 2
+  eval_seed: 900000
+  device: cpu
+dpig:
+  policy_hidden: [16, 16]
+  reward_hidden: [32, 32]
+  screening_hidden: [32, 32]
+  leaky_slope: 0.01
+  lr: 1.0e-4
+  rms_decay: 0.99
+  rms_eps: 1.0e-10
+  batch_size: 64
+  buffer_size: 500000
+  ssf_eps: 1.0e-2
+  action_noise: 0.0
+  obs_norm: none
+  episodes: 2000
+  max_interactions: 300
+  checkpoint_every: 100

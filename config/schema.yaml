@@ -1,0 +1,65 @@
+# JSON schema of a preset (config/presets/<name>.yaml). Read by algos.config and by the Snakefile.
+$schema: "https://json-schema.org/draft/2020-12/schema"
+type: object
+additionalProperties: false
+required: [name, description, deviations, experts_root, tasks, ds, seeds, algos, common, dpig]
+definitions:
+  widths: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
+  posint: {type: integer, minimum: 1}
+  posnum: {type: number, exclusiveMinimum: 0}
+properties:
+  name: {type: string}
+  description: {type: string}
+  deviations:
+    description: every setting that differs from the paper's, in words; printed in figures and tables
+    type: array
+    items: {type: string}
+  experts_root: {type: string, description: "folder of the experts this preset uses"}
+  tasks:
+    type: array
+    minItems: 1
+    items: {enum: [reacher, halfcheetah, hopper, walker2d, ant, humanoid]}
+  ds:
+    description: dataset sizes per task (each must be one of the task's paper sizes)
+    type: object
+    additionalProperties: {type: array, items: {$ref: "#/definitions/posint"}, minItems: 1}
+  seeds: {type: array, items: {type: integer, minimum: 0}, minItems: 1}
+  algos:
+    type: array
+    minItems: 1
+    items: {enum: [ours, ours_nossf, ours_int, bc, gail, mgail]}
+  common:
+    type: object
+    additionalProperties: false
+    required: [eval_every, eval_episodes, eval_seed, device]
+    properties:
+      eval_every: {$ref: "#/definitions/posint", description: "interactions between evaluations"}
+      eval_episodes: {$ref: "#/definitions/posint"}
+      eval_seed: {type: integer, minimum: 0, description: "evaluation episode i resets with eval_seed + i"}
+      device: {enum: [cpu, cuda]}
+  dpig:
+    type: object
+    additionalProperties: false
+    required: [policy_hidden, reward_hidden, screening_hidden, leaky_slope, lr, rms_decay, rms_eps,
+               batch_size, buffer_size, ssf_eps, action_noise, obs_norm, episodes, max_interactions,
+               checkpoint_every]
+    properties:
+      policy_hidden: {$ref: "#/definitions/widths"}
+      reward_hidden: {$ref: "#/definitions/widths"}
+      screening_hidden: {$ref: "#/definitions/widths"}
+      leaky_slope: {type: number, minimum: 0, exclusiveMaximum: 1}
+      lr: {$ref: "#/definitions/posnum"}
+      rms_decay: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      rms_eps: {$ref: "#/definitions/posnum"}
+      batch_size: {$ref: "#/definitions/posint"}
+      buffer_size: {$ref: "#/definitions/posint"}
+      ssf_eps: {$ref: "#/definitions/posnum"}
+      action_noise: {type: number, minimum: 0, description: "std of Gaussian noise on the acting action (paper: none)"}
+      obs_norm: {enum: [none, expert], description: "none: raw observations; expert: standardise by the dataset's mean and std"}
+      episodes: {$ref: "#/definitions/posint", description: "M, the paper's number of training episodes"}
+      max_interactions: {oneOf: [{type: "null"}, {$ref: "#/definitions/posint"}], description: "stop early at this many interactions"}
+      checkpoint_every: {$ref: "#/definitions/posint"}
+      task_overrides:
+        type: object
+        description: per-task values of the keys above
+        additionalProperties: {type: object}
