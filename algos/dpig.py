@@ -219,6 +219,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
             done = terminated or truncated
             agent.buffer.add(state, action)  # Algorithm 1, line 10: the pair (s_t, a_t)
             counters["interactions"] += 1
+            counters["episodes"] += done
             stats = agent.update()
             counters["updates"] += 1
             if not torch.isfinite(stats).all():
@@ -230,7 +231,6 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
             stats_n += 1
             if counters["interactions"] % cfg["eval_every"] == 0:
                 log_row()
-        counters["episodes"] += done
         if counters["interactions"] - last_ckpt >= d["checkpoint_every"] and done:
             checkpoint()
             last_ckpt = counters["interactions"]

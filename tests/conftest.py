@@ -1,0 +1,36 @@
+"""Shared fixtures: tiny TRPO experts and their datasets, trained once per test session."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+import torch
+
+from algos.datasets import sample_dataset
+from algos.experts import evaluate_expert, expert_settings, train_expert
+
+REPO = Path(__file__).resolve().parent.parent
+TINY_TRPO = {"n_envs": 2, "n_steps": 256, "batch_size": 64, "n_critic_updates": 2,
+             "total_timesteps": 1024, "chunk_timesteps": 512, "net_arch": [16, 16]}
+
+os.chdir(REPO)  # the command line and presets read config/ relative to the repository
+torch.set_num_threads(1)
+
+
+def make_tiny_expert(root: Path, task: str, n_demos: int = 4) -> Path:
+    out = root / task
+    train_expert(task, out, expert_settings(task, **TINY_TRPO), seed=0, threads=1)
+    evaluate_expert(task, out, episodes=2, expert_seed=100, random_seed=200)
+    sample_dataset(task, out, out / "demos.npz", n_demos, seed=300)
+    return out
+
+
+@pytest.fixture(scope="session")
+def experts_root(tmp_path_factory) -> Path:
+    """An experts root with tiny Reacher and Hopper experts, performance files and 4-trajectory datasets."""
+    root = tmp_path_factory.mktemp("experts")
+    make_tiny_expert(root, "reacher", n_demos=25)
+    make_tiny_expert(root, "hopper", n_demos=4)
+    return root

@@ -1,0 +1,229 @@
+"""The DPIG trainer: Eq. (9)-(11), the variants, the run directory, determinism, resume and faults."""
+
+import copy
+
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+import torch.nn.functional as F
+
+from algos import dpig
+from algos.common import TIMING_COLUMNS
+from algos.config import run_config
+from algos.dpig import DPIG, TrainingDiverged
+from algos.run import run
+
+TINY = {"policy_hidden": [8, 8], "reward_hidden": [16, 16], "screening_hidden": [16, 16],
+        "leaky_slope": 0.01, "lr": 1e-3, "rms_decay": 0.99, "rms_eps": 1e-10, "batch_size": 16,
+        "buffer_size": 1000, "ssf_eps": 1e-2, "action_noise": 0.0, "obs_norm": "none",
+        "episodes": 2000, "max_interactions": None, "checkpoint_every": 100}
+
+
+def make_agent(algo="ours", seed=0, **cfg):
+    rng = np.random.default_rng(seed)
+    expert_s = rng.normal(size=(200, 11)).astype(np.float32) + 2.0
+    expert_a = np.tanh(rng.normal(size=(200, 3))).astype(np.float32)
+    agent = DPIG({**TINY, **cfg}, algo, "hopper", expert_s, expert_a, 1000, torch.device("cpu"), seed)
+    for s in rng.normal(size=(100, 11)).astype(np.float32):  # learner states far from the expert's
+        agent.buffer.add(torch.as_tensor(s), agent.policy(torch.as_tensor(s)).detach())
+    return agent
+
+
+def test_policy_gradient_equals_eq11():
+    """The applied policy step equals the gradient of an explicit -mean v(s) log R(s, mu(s))."""
+    agent = make_agent("ours")
+    ref = copy.deepcopy(agent)
+    start = agent.generator.get_state()
+    agent.update()
+    # R and V step first (tested on their own); take the updated nets, then replay the draws.
+    ref.reward_net.load_state_dict(agent.reward_net.state_dict())
+    ref.screening_net.load_state_dict(agent.screening_net.state_dict())
+    gen, n = torch.Generator().set_state(start), TINY["batch_size"]
+    torch.randint(len(ref.expert_states), (n,), generator=gen)
+    ref.buffer.sample_indices(n, gen)
+    s_k = ref.buffer.states[ref.buffer.sample_indices(n, gen)]
+    with torch.no_grad():
+        v = 1.0 / (-torch.log(torch.sigmoid(ref.screening_net(s_k)).squeeze(-1)) + TINY["ssf_eps"])
+    R = torch.sigmoid(ref.reward_net(torch.cat([s_k, ref.policy(s_k)], 1))).squeeze(-1)
+    objective = (v * torch.log(R)).mean()  # K_mu, Eq. (11)
+    params = list(ref.policy.parameters())
+    for p, g in zip(params, torch.autograd.grad(-objective, params)):
+        p.grad = g
+    ref.policy_opt.step()
+    for a, b in zip(agent.policy.parameters(), ref.policy.parameters()):
+        torch.testing.assert_close(a, b, rtol=1e-5, atol=1e-7)
+
+
+def test_dpig_gradient_matches_finite_differences():
+    """Algorithm 1, line 18 (chain rule through grad_a log R) against central differences, float64."""
+    agent = make_agent("ours")
+    for net in (agent.policy, agent.reward_net, agent.screening_net):
+        net.double()
+    s_k = agent.buffer.states[:8].double()
+    v = agent.ssf_weight(s_k)
+
+    def objective():
+        a = agent.policy(s_k)
+        return (v * -F.softplus(-agent.reward_net(torch.cat([s_k, a], 1)).squeeze(-1))).mean()
+
+    a = agent.policy(s_k).detach().requires_grad_(True)
+    log_r = -F.softplus(-agent.reward_net(torch.cat([s_k, a], 1)).squeeze(-1))
+    (grad_a,) = torch.autograd.grad(log_r.sum(), a)
+    weight = agent.policy.net[-1].weight
+    chain = torch.autograd.grad((agent.policy(s_k) * (v[:, None] * grad_a)).sum() / len(s_k), weight)[0]
+    h, fd = 1e-6, torch.zeros_like(weight)
+    with torch.no_grad():
+        for idx in np.ndindex(*weight.shape):
+            weight[idx] += h
+            up = objective()
+            weight[idx] -= 2 * h
+            down = objective()
+            weight[idx] += h
+            fd[idx] = (up - down) / (2 * h)
+    assert fd.abs().max() > 1e-4
+    torch.testing.assert_close(chain, fd, rtol=1e-5, atol=1e-9)
+
+
+def test_ssf_weight_formula_and_variants():
+    agent = make_agent("ours")
+    s = agent.buffer.states[:10]
+    V = torch.sigmoid(agent.screening_net(s)).squeeze(-1)
+    torch.testing.assert_close(agent.ssf_weight(s), 1 / (-torch.log(V) + 1e-2))
+    assert not agent.ssf_weight(s).requires_grad
+    for algo in ("ours_nossf", "ours_int"):
+        torch.testing.assert_close(make_agent(algo).ssf_weight(s), torch.ones(10))
+
+
+def test_ours_int_draws_policy_states_only_from_expert_buffer(monkeypatch):
+    agent = make_agent("ours_int")
+    expert_rows = {tuple(r) for r in agent.expert_states.tolist()}
+    seen = []
+    original = agent.sample_policy_states
+    monkeypatch.setattr(agent, "sample_policy_states", lambda n: seen.append(original(n)) or seen[-1])
+    for _ in range(5):
+        agent.update()
+    assert len(seen) == 5 and all(tuple(r) in expert_rows for batch in seen for r in batch.tolist())
+    ours = make_agent("ours")
+    assert not any(tuple(r) in expert_rows for r in ours.sample_policy_states(16).tolist())
+
+
+def test_policy_step_leaves_reward_and_screening_nets_alone(monkeypatch):
+    """After R's and V's steps, the policy step adds no gradient and no change to R or V."""
+    agent = make_agent("ours")
+    at_step = {}
+    for name, opt in (("reward_net", agent.reward_opt), ("screening_net", agent.screening_opt)):
+        original = opt.step
+
+        def recording_step(name=name, original=original):
+            original()
+            net = getattr(agent, name)
+            at_step[name] = [(p.detach().clone(), p.grad.clone()) for p in net.parameters()]
+
+        monkeypatch.setattr(opt, "step", recording_step)
+    agent.update()
+    for name, saved in at_step.items():
+        for p, (value, grad) in zip(getattr(agent, name).parameters(), saved):
+            torch.testing.assert_close(p.grad, grad, rtol=0, atol=0)
+            torch.testing.assert_close(p.detach(), value, rtol=0, atol=0)
+
+
+def _separable_losses(algo="ours", steps=300):
+    agent = make_agent(algo, lr=1e-3)
+    first = agent.update()
+    for _ in range(steps):
+        last = agent.update()
+    return first, last
+
+
+def test_reward_and_screening_losses_fall_on_separable_data():
+    first, last = _separable_losses()
+    assert last[0] < 0.2 * first[0]  # -K_r: expert states are shifted by +2, learner's are not
+    assert last[1] < 0.2 * first[1]  # -K_v
+
+
+def _run(experts_root, tmp_path, name, algo="ours", seed=0, extra=()):
+    return run(algo, "reacher", 4, seed, "smoke", tmp_path / name, overrides=["dpig.max_interactions=300",
+               "dpig.checkpoint_every=50", "common.eval_every=100", *extra], experts_root=experts_root)
+
+
+def _log(path):
+    return pd.read_csv(path / "log.csv").drop(columns=list(TIMING_COLUMNS))
+
+
+def test_run_directory_and_log_columns(experts_root, tmp_path):
+    out = _run(experts_root, tmp_path, "a")
+    assert {p.name for p in out.iterdir()} == {"config.yaml", "log.csv", "policy.pt"}
+    log = pd.read_csv(out / "log.csv")
+    assert list(log.columns[:8]) == ["interactions", "episodes", "updates", "cpu_time_s", "wall_time_s",
+                                     "return_mean", "return_std", "prr"]
+    assert {"reward_loss", "screening_loss", "policy_loss", "v_mean"} <= set(log.columns)
+    assert log["interactions"].tolist() == [0, 100, 200, 300]
+    assert (log["updates"] == log["interactions"]).all()
+    assert log["episodes"].tolist() == [0, 2, 4, 6]  # Reacher episodes are 50 steps
+    assert log["cpu_time_s"].is_monotonic_increasing
+
+
+def test_same_seed_gives_identical_log(experts_root, tmp_path):
+    a, b = _run(experts_root, tmp_path, "a"), _run(experts_root, tmp_path, "b")
+    pd.testing.assert_frame_equal(_log(a), _log(b))
+    c = _run(experts_root, tmp_path, "c", seed=1)
+    assert not _log(a)["return_mean"].equals(_log(c)["return_mean"])
+
+
+def test_kill_and_resume_gives_the_same_log(experts_root, tmp_path, monkeypatch):
+    whole = _run(experts_root, tmp_path, "whole", algo="ours_nossf")
+    calls = {"n": 0}
+    original = DPIG.update
+
+    def dying_update(self):
+        calls["n"] += 1
+        if calls["n"] == 230:  # after the checkpoint at 200 interactions
+            raise KeyboardInterrupt
+        return original(self)
+
+    monkeypatch.setattr(DPIG, "update", dying_update)
+    with pytest.raises(KeyboardInterrupt):
+        _run(experts_root, tmp_path, "killed", algo="ours_nossf")
+    killed = tmp_path / "killed"
+    assert (killed / "checkpoint.pt").exists() and not (killed / "log.csv").exists()
+    monkeypatch.setattr(DPIG, "update", original)
+    _run(experts_root, tmp_path, "killed", algo="ours_nossf")
+    pd.testing.assert_frame_equal(_log(whole), _log(killed))
+    assert not (killed / "checkpoint.pt").exists()
+    mtime = (killed / "log.csv").stat().st_mtime_ns
+    _run(experts_root, tmp_path, "killed", algo="ours_nossf")  # a finished run rerun does nothing
+    assert (killed / "log.csv").stat().st_mtime_ns == mtime
+
+
+def test_nan_in_a_batch_stops_with_a_clear_error(experts_root, tmp_path, monkeypatch):
+    original = DPIG.update
+
+    def poisoned(self):
+        if self.buffer.size == 120:
+            self.expert_states[:] = float("nan")
+        return original(self)
+
+    monkeypatch.setattr(DPIG, "update", poisoned)
+    with pytest.raises(TrainingDiverged, match=r"non-finite reward_loss.*at interaction 120") as err:
+        _run(experts_root, tmp_path, "nan")
+    assert "checkpoint.pt" in str(err.value)
+    assert (tmp_path / "nan" / "checkpoint.pt").exists()  # the last good checkpoint (100) is kept
+    assert (tmp_path / "nan" / "progress.csv").exists()
+
+
+def test_missing_inputs_and_changed_config_are_clear_errors(experts_root, tmp_path):
+    from algos.config import ConfigError
+    from algos.experts import ExpertFileError
+
+    with pytest.raises(ExpertFileError, match="performance.json is missing"):
+        run("ours", "reacher", 4, 0, "smoke", tmp_path / "x", experts_root=tmp_path / "nowhere")
+    _run(experts_root, tmp_path, "y", extra=["dpig.max_interactions=100"])
+    (tmp_path / "y" / "log.csv").unlink()
+    with pytest.raises(ConfigError, match="differing keys: \\['dpig'\\]"):
+        _run(experts_root, tmp_path, "y", extra=["dpig.lr=0.5"])
+
+
+def test_run_config_records_the_variant(experts_root):
+    cfg = run_config("smoke", "ours_int", "reacher", 4, 0)
+    assert cfg["algo"] == "ours_int" and cfg["dpig"]["obs_norm"] == "none"

@@ -1,0 +1,121 @@
+import json
+import zipfile
+
+import numpy as np
+import pytest
+
+from algos.datasets import DatasetError, _npz_bytes, load_dataset, sample_dataset
+from algos.experts import (LOG_FILE, MODEL_FILE, PERF_FILE, STATS_FILE, ExpertFileError, load_expert,
+                           read_performance)
+
+
+def test_tiny_training_writes_every_expert_file(experts_root):
+    out = experts_root / "reacher"
+    for name in (MODEL_FILE, STATS_FILE, LOG_FILE, PERF_FILE, "train_config.yaml"):
+        assert (out / name).is_file(), name
+    assert not (out / "checkpoint").exists()
+    rows = (out / LOG_FILE).read_text().splitlines()
+    assert rows[0].startswith("timesteps,episodes,ep_return_mean")
+    assert [int(r.split(",")[0]) for r in rows[1:]] == [512, 1024]
+    perf = read_performance(out)
+    assert perf["expert"]["n"] == 2 and perf["random"]["n"] == 2
+    assert perf["expert_mode"] == "deterministic"
+
+
+def test_expert_save_load_gives_identical_actions(experts_root):
+    a, b = load_expert(experts_root / "hopper"), load_expert(experts_root / "hopper")
+    obs = np.random.default_rng(0).normal(size=(32, 11))
+    np.testing.assert_array_equal(a.act(obs), b.act(obs))
+    direct, _ = a.model.predict(a.normalize(obs), deterministic=True)
+    np.testing.assert_array_equal(a.act(obs), np.clip(direct, -1, 1))
+
+
+def test_missing_expert_files_are_named(tmp_path):
+    with pytest.raises(ExpertFileError, match="model.zip is missing"):
+        load_expert(tmp_path)
+    with pytest.raises(ExpertFileError, match="performance.json is missing"):
+        read_performance(tmp_path)
+    (tmp_path / PERF_FILE).write_text("{not json")
+    with pytest.raises(ExpertFileError, match="not a valid performance file"):
+        read_performance(tmp_path)
+
+
+def test_dataset_round_trip_and_nesting(experts_root):
+    path = experts_root / "hopper" / "demos.npz"
+    raw = np.load(path)
+    full = load_dataset(path, "hopper", 4)
+    assert len(full) == 4
+    for i, traj in enumerate(full.trajectories):
+        assert traj.obs.shape == (raw["lengths"][i] + 1, 11) and traj.acts.shape == (raw["lengths"][i], 3)
+        assert traj.ret == pytest.approx(raw["returns"][i])
+        assert traj.terminated == raw["terminated"][i] and traj.truncated == raw["truncated"][i]
+    first_two = load_dataset(path, "hopper", 2)
+    for a, b in zip(first_two.trajectories, full.trajectories[:2]):
+        np.testing.assert_array_equal(a.obs, b.obs)
+    states, actions = full.states_actions()
+    assert states.shape == (raw["lengths"].sum(), 11) and actions.shape == (raw["lengths"].sum(), 3)
+    assert full.meta["task"] == "hopper" and full.meta["seeds"] == [300, 303]
+    assert len(full.meta["expert_sha256"]) == 64
+
+
+def test_dataset_sampling_is_seeded_and_byte_identical(experts_root, tmp_path):
+    expert = experts_root / "reacher"
+    a = sample_dataset("reacher", expert, tmp_path / "a.npz", 3, seed=300)
+    b = sample_dataset("reacher", expert, tmp_path / "b.npz", 3, seed=300)
+    c = sample_dataset("reacher", expert, tmp_path / "c.npz", 3, seed=301)
+    assert a.read_bytes() == b.read_bytes()
+    assert a.read_bytes() != c.read_bytes()
+    # the 3-trajectory file is the first 3 of the 25-trajectory one (same seeds)
+    big = load_dataset(expert / "demos.npz", "reacher", 3)
+    small = load_dataset(a, "reacher", 3)
+    for x, y in zip(big.trajectories, small.trajectories):
+        np.testing.assert_array_equal(x.acts, y.acts)
+
+
+def _rewrite(src, dst, **changes):
+    arrays = dict(np.load(src))
+    for key, value in changes.items():
+        if value is None:
+            del arrays[key]
+        else:
+            arrays[key] = value
+    dst.write_bytes(_npz_bytes(arrays))
+    return dst
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda a: {"acts": None}, "required array 'acts' is missing"),
+    (lambda a: {"obs": a["obs"][:, :5]}, "'obs' has shape"),
+    (lambda a: {"acts": a["acts"].astype(np.float64)}, "'acts' has dtype float64"),
+    (lambda a: {"rews": np.where(np.arange(len(a["rews"])) == 3, np.nan, a["rews"])}, "non-finite"),
+    (lambda a: {"meta": np.array(json.dumps({"task": "ant"}))}, "dataset of task 'ant', asked for 'hopper'"),
+])
+def test_loader_validation_errors_name_the_file(experts_root, tmp_path, change, message):
+    src = experts_root / "hopper" / "demos.npz"
+    bad = _rewrite(src, tmp_path / "bad.npz", **change(np.load(src)))
+    with pytest.raises(DatasetError, match=message) as err:
+        load_dataset(bad, "hopper", 4)
+    assert str(bad) in str(err.value)
+
+
+def test_loader_refuses_missing_corrupt_and_too_many(experts_root, tmp_path):
+    with pytest.raises(DatasetError, match="missing; sample it"):
+        load_dataset(tmp_path / "none.npz", "hopper", 4)
+    corrupt = tmp_path / "corrupt.npz"
+    corrupt.write_bytes((experts_root / "hopper" / "demos.npz").read_bytes()[:200])
+    with pytest.raises(DatasetError, match="not a readable dataset"):
+        load_dataset(corrupt, "hopper", 4)
+    with pytest.raises(DatasetError, match="asked for 5 trajectories, the file holds 4"):
+        load_dataset(experts_root / "hopper" / "demos.npz", "hopper", 5)
+    assert zipfile.is_zipfile(experts_root / "hopper" / "demos.npz")
+
+
+def test_same_seed_trains_the_same_expert(experts_root, tmp_path):
+    from tests.conftest import TINY_TRPO
+    from algos.experts import expert_settings, train_expert
+
+    out = train_expert("reacher", tmp_path / "again", expert_settings("reacher", **TINY_TRPO), seed=0)
+    obs = np.random.default_rng(1).normal(size=(16, 10))
+    np.testing.assert_array_equal(load_expert(out).act(obs), load_expert(experts_root / "reacher").act(obs))
+    other = train_expert("reacher", tmp_path / "other", expert_settings("reacher", **TINY_TRPO), seed=1)
+    assert not np.array_equal(load_expert(other).act(obs), load_expert(out).act(obs))

@@ -1,0 +1,59 @@
+import gymnasium as gym
+import pytest
+
+from algos.config import ConfigError, load_preset, run_config
+from algos.tasks import TASKS, UnknownTaskError, get_task
+
+
+@pytest.mark.parametrize("name", list(TASKS))
+def test_registry_matches_gymnasium(name):
+    task = get_task(name)
+    env = gym.make(task.env_id)
+    assert env.observation_space.shape == (task.obs_dim,)
+    assert env.action_space.shape == (task.act_dim,)
+    assert env.spec.max_episode_steps == task.max_episode_steps
+    assert task.paper_act_dim == task.act_dim
+    assert task.paper_random[0] < task.paper_expert[0]
+    assert task.dataset_sizes == ((80, 160, 240) if name == "humanoid" else (4, 11, 18, 25))
+
+
+def test_unknown_task_lists_known_ones():
+    with pytest.raises(UnknownTaskError, match="known tasks: reacher, halfcheetah"):
+        get_task("cartpole")
+
+
+@pytest.mark.parametrize("preset", ["smoke", "laptop", "paper"])
+def test_presets_validate(preset):
+    cfg = load_preset(preset)
+    assert cfg["name"] == preset
+
+
+def test_paper_preset_is_the_papers_settings():
+    d = run_config("paper", "ours", "humanoid", 80, 0)["dpig"]
+    assert (d["policy_hidden"], d["reward_hidden"], d["screening_hidden"]) == ([100, 100], [1000, 1000],
+                                                                              [1000, 1000])
+    assert (d["lr"], d["rms_decay"], d["rms_eps"], d["batch_size"]) == (1e-4, 0.99, 1e-10, 64)
+    assert (d["buffer_size"], d["ssf_eps"], d["action_noise"]) == (500000, 1e-2, 0.0)
+    assert d["episodes"] == 10000
+    assert run_config("paper", "ours", "hopper", 4, 0)["dpig"]["episodes"] == 2000
+
+
+@pytest.mark.parametrize("args, message", [
+    (("laptop", "ours", "hopper", 5, 0, []), "ds 5 is not one of hopper's dataset sizes"),
+    (("laptop", "dagger", "hopper", 4, 0, []), "unknown algorithm 'dagger'"),
+    (("laptop", "ours", "hopper", 4, 0, ["dpig.lr=-1"]), "dpig.lr"),
+    (("laptop", "ours", "hopper", 4, 0, ["dpig.max_interactions=-5"]), "dpig.max_interactions"),
+    (("laptop", "ours", "hopper", 4, 0, ["dpig.obs_norm=zscore"]), "dpig.obs_norm"),
+    (("laptop", "ours", "hopper", 4, 0, ["dpig.colour=1"]), "unknown key 'colour'"),
+    (("laptop", "ours", "hopper", 4, 0, ["dpig.lr"]), "not KEY=VALUE"),
+    (("nosuch", "ours", "hopper", 4, 0, []), "known presets: laptop, paper, smoke"),
+])
+def test_bad_config_is_refused(args, message):
+    with pytest.raises((ConfigError, UnknownTaskError), match=message):
+        run_config(*args)
+
+
+def test_command_line_override_beats_task_override():
+    assert run_config("laptop", "ours", "hopper", 4, 0)["dpig"]["max_interactions"] == 50000
+    cfg = run_config("laptop", "ours", "hopper", 4, 0, ["dpig.max_interactions=7", "dpig.lr=3e-4"])
+    assert cfg["dpig"]["max_interactions"] == 7 and cfg["dpig"]["lr"] == 3e-4
