@@ -15,10 +15,19 @@ def _threads(args) -> None:
     torch.set_num_threads(args.threads)
 
 
+def _preset_experts(args) -> dict:
+    """The ``experts`` section of ``--preset`` (changes for a preset's own experts), or {}."""
+    from algos.config import load_preset
+
+    return dict(load_preset(args.preset).get("experts", {})) if args.preset else {}
+
+
 def cmd_expert(args) -> None:
     from algos.experts import expert_settings, train_expert
 
-    overrides = {"total_timesteps": args.timesteps} if args.timesteps else {}
+    overrides = _preset_experts(args).get("settings", {})
+    if args.timesteps:
+        overrides["total_timesteps"] = args.timesteps
     if args.chunk:
         overrides["chunk_timesteps"] = args.chunk
     settings = expert_settings(args.task, args.settings, **overrides)
@@ -29,8 +38,7 @@ def cmd_evaluate_expert(args) -> None:
     from algos.experts import evaluate_expert, evaluation_settings
 
     ev = evaluation_settings(args.settings)
-    if args.episodes:
-        ev["episodes"] = args.episodes
+    ev["episodes"] = args.episodes or _preset_experts(args).get("episodes", ev["episodes"])
     _threads(args)
     perf = evaluate_expert(args.task, args.out or Path("experts") / args.task, ev["episodes"],
                            ev["expert_seed"], ev["random_seed"], ev["deterministic"])
@@ -58,6 +66,23 @@ def cmd_run(args) -> None:
         overrides=args.set, experts_root=args.experts)
 
 
+def cmd_report(args) -> None:
+    from algos import reports
+
+    cfg_algos = [a for a in args.algos.split(",")] if args.algos else None
+    if args.what == "figure1":
+        algos = cfg_algos or [a for a in ("ours", "ours_nossf", "ours_int", "bc", "gail")]
+        reports.curve_figure(args.preset, args.out, algos, title="Figure 1: PRR against interactions")
+    elif args.what == "figure2":
+        reports.curve_figure(args.preset, args.out, cfg_algos or ["ours", "mgail"], tasks=["hopper"],
+                             title="Figure 2: Ours and MGAIL on Hopper")
+    elif args.what == "tables":
+        reports.write_tables(args.preset, args.out)
+    else:
+        reports.paper_tables(args.preset, args.out, args.tables)
+    print(f"[report] wrote {args.out}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m algos", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -68,6 +93,8 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
         p.add_argument("--settings", type=Path, default=Path("config/experts.yaml"),
                        help="expert settings file (default config/experts.yaml)")
+        p.add_argument("--preset", default=None,
+                       help="apply this preset's `experts` changes (the smoke preset's tiny experts)")
 
     p = sub.add_parser("expert", help="train (or resume) a TRPO expert")
     common(p, "expert directory (default experts/<task>)")
@@ -100,6 +127,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a config value of the algorithm, e.g. --set dpig.hidden_rn=256")
     p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("report", help="figures and tables from the finished runs of a preset")
+    p.add_argument("what", choices=["figure1", "figure2", "tables", "paper_tables"])
+    p.add_argument("--preset", default="laptop")
+    p.add_argument("--out", type=Path, required=True,
+                   help="figure: path without suffix (.png and .pdf are written); tables: a folder; "
+                        "paper_tables: the markdown file")
+    p.add_argument("--tables", type=Path, default=None, help="paper_tables: folder of the table CSVs")
+    p.add_argument("--algos", default=None, help="comma-separated methods to draw (default: the figure's)")
+    p.set_defaults(func=cmd_report)
     return parser
 
 

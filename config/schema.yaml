@@ -15,6 +15,13 @@ properties:
     type: array
     items: {type: string}
   experts_root: {type: string, description: "folder of the experts this preset uses"}
+  experts:
+    description: changes to config/experts.yaml for this preset's own experts (smoke only)
+    type: object
+    additionalProperties: false
+    properties:
+      settings: {type: object, description: "TRPO keys of config/experts.yaml defaults"}
+      episodes: {$ref: "#/definitions/posint", description: "episodes of performance.json"}
   tasks:
     type: array
     minItems: 1

@@ -4,6 +4,10 @@ deviations:
   - "tiny experts (a few thousand TRPO steps), not experts"
   - "reward and screening nets 2x32, policy 2x16; a few hundred interactions"
 experts_root: results/smoke/experts
+experts:
+  settings: {n_steps: 256, batch_size: 64, n_critic_updates: 2, total_timesteps: 2048,
+             chunk_timesteps: 1024, net_arch: [16, 16]}
+  episodes: 3
 tasks: [reacher]
 ds:
   reacher: [4]

@@ -1,0 +1,23 @@
+# dpig-repro: the paper's comparisons as one workflow.
+#   snakemake --cores 2 figure1                  # laptop preset (default)
+#   snakemake --cores 2 --config preset=smoke all
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+configfile: "config/config.yaml"
+validate(config, "config/workflow.schema.yaml")
+
+include: "rules/common.smk"
+include: "rules/experts.smk"
+include: "rules/runs.smk"
+include: "rules/reports.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        rules.figure1.output,
+        rules.figure2.output if HAS_FIGURE2 else [],
+        rules.tables.output,
+        rules.paper_tables.output,

@@ -1,0 +1,273 @@
+"""Figures and tables from the run directories: Figure 1, Figure 2, Tables 1 and 2, paper_tables.md.
+
+Every number comes from a ``log.csv`` under ``results/<preset>/`` or an expert's ``performance.json``;
+each table row names the run directories it was computed from.
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import platform
+import subprocess
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from algos.config import DISPLAY_NAMES, load_preset
+from algos.experts import read_performance
+from algos.io import atomic_write_text
+from algos.run import run_dir
+from algos.tasks import TASKS, get_task
+
+# The paper's Table 1 (GAIL CPU time / Ours CPU time to reach the expert's performance).
+PAPER_TABLE1 = {
+    "reacher": (28.95, 10.13, 11.31, 28.47), "halfcheetah": (4.40, 6.71, 4.65, 3.74),
+    "hopper": (4.29, 1.93, 3.05, 2.21), "walker2d": (9.88, 6.39, 14.17, 8.21),
+    "ant": (5.47, 11.81, 6.41, 11.34), "humanoid": (4.78, 2.97, 6.55),
+}
+COLORS = {"ours": "tab:red", "ours_nossf": "tab:orange", "ours_int": "tab:purple", "bc": "tab:gray",
+          "gail": "tab:blue", "mgail": "tab:green"}
+
+
+def load_runs(preset: str, algos: list[str] | None = None, tasks: list[str] | None = None) -> pd.DataFrame:
+    """All finished runs of ``preset`` as one frame: the log rows plus task, ds, algo, seed, run_dir."""
+    cfg = load_preset(preset)
+    frames = []
+    for task in tasks or cfg["tasks"]:
+        for ds in cfg["ds"][task]:
+            for algo in algos or cfg["algos"]:
+                for seed in cfg["seeds"]:
+                    path = run_dir(preset, task, ds, algo, seed)
+                    if (path / "log.csv").is_file():
+                        frame = pd.read_csv(path / "log.csv")
+                        frames.append(frame.assign(task=task, ds=ds, algo=algo, seed=seed, run_dir=str(path)))
+    if not frames:
+        raise FileNotFoundError(f"no finished runs under results/{preset}/")
+    return pd.concat(frames, ignore_index=True)
+
+
+def _caption(cfg: dict) -> str:
+    return f"preset {cfg['name']}; deviations from the paper: " + "; ".join(cfg["deviations"])
+
+
+def _save(fig, out_stem: Path) -> None:
+    out_stem.parent.mkdir(parents=True, exist_ok=True)
+    for ext in ("png", "pdf"):
+        tmp = out_stem.with_name(f".{out_stem.name}.tmp.{ext}")
+        fig.savefig(tmp, dpi=120, bbox_inches="tight")
+        tmp.replace(out_stem.with_suffix(f".{ext}"))
+
+
+def _curve_panel(ax, runs: pd.DataFrame, algos: list[str]) -> None:
+    for algo in algos:
+        sub = runs[runs.algo == algo]
+        if sub.empty:
+            continue
+        if algo == "bc":  # no interactions: its final PRR as a level line
+            final = sub.groupby("seed").prr.last()
+            ax.axhline(final.mean(), color=COLORS[algo], ls="--", label=f"{DISPLAY_NAMES[algo]} (n={len(final)})")
+            continue
+        sub = sub[sub.interactions > 0]
+        stats = sub.groupby("interactions").prr.agg(["mean", "min", "max", "count"])
+        label = f"{DISPLAY_NAMES[algo]} (n={sub.seed.nunique()})"
+        ax.plot(stats.index, stats["mean"], color=COLORS[algo], label=label)
+        ax.fill_between(stats.index, stats["min"], stats["max"], color=COLORS[algo], alpha=0.2)
+    ax.axhline(1.0, color="black", lw=0.5)
+    ax.set_xscale("log")
+
+
+def curve_figure(preset: str, out_stem: Path, algos: list[str], tasks: list[str] | None = None,
+                 title: str = "") -> None:
+    """PRR against interactions: rows are tasks, columns dataset sizes; band = min..max over seeds."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cfg = load_preset(preset)
+    runs = load_runs(preset, algos, tasks)
+    tasks = [t for t in (tasks or cfg["tasks"]) if t in set(runs.task)]
+    ncols = max(len(cfg["ds"][t]) for t in tasks)
+    fig, axes = plt.subplots(len(tasks), ncols, figsize=(3.6 * ncols, 2.8 * len(tasks)), squeeze=False)
+    for r, task in enumerate(tasks):
+        for c in range(ncols):
+            ax = axes[r][c]
+            if c >= len(cfg["ds"][task]):
+                ax.axis("off")
+                continue
+            ds = cfg["ds"][task][c]
+            _curve_panel(ax, runs[(runs.task == task) & (runs.ds == ds)], algos)
+            ax.set_title(f"{get_task(task).env_id}, ds = {ds}", fontsize=9)
+            ax.set_xlabel("interactions")
+            ax.set_ylabel("PRR")
+            ax.legend(fontsize=6)
+    fig.suptitle(title, fontsize=10)
+    fig.text(0.01, -0.02, _wrap(_caption(cfg)), fontsize=7, va="top")
+    fig.tight_layout()
+    _save(fig, out_stem)
+
+
+def _wrap(text: str, width: int = 150) -> str:
+    import textwrap
+
+    return "\n".join(textwrap.wrap(text, width))
+
+
+def time_to_expert(log: pd.DataFrame) -> tuple[float, str, float]:
+    """CPU time at which PRR first reaches 1.0 (criterion a), else at its highest PRR (criterion b)."""
+    reached = log[log.prr >= 1.0]
+    if not reached.empty:
+        row = reached.iloc[0]
+        return float(row.cpu_time_s), "a", float(row.prr)
+    row = log.loc[log.prr.idxmax()]
+    return float(row.cpu_time_s), "b", float(row.prr)
+
+
+TABLE1_COLUMNS = ("task", "ds", "ratio", "paper_ratio", "cpu_s_gail", "cpu_s_ours", "criterion_gail",
+                  "criterion_ours", "n_gail", "n_ours", "runs")
+
+
+def table1(preset: str) -> pd.DataFrame:
+    """GAIL CPU time / Ours CPU time to the expert's performance, per task and ds (mean over seeds)."""
+    runs = load_runs(preset, ["ours", "gail"])
+    rows = []
+    for (task, ds), cell in runs.groupby(["task", "ds"], sort=False):
+        per = {}
+        for algo in ("ours", "gail"):
+            logs = [g for _, g in cell[cell.algo == algo].groupby("seed")]
+            per[algo] = [time_to_expert(g) for g in logs], sorted(set(cell[cell.algo == algo].run_dir))
+        if not per["ours"][0] or not per["gail"][0]:
+            continue
+        cpu = {a: float(np.mean([t for t, _, _ in per[a][0]])) for a in per}
+        crit = {a: "".join(sorted({c for _, c, _ in per[a][0]})) for a in per}
+        ds_index = get_task(task).dataset_sizes.index(ds)
+        rows.append({"task": task, "ds": ds, "ratio": cpu["gail"] / cpu["ours"],
+                     "paper_ratio": PAPER_TABLE1[task][ds_index], "cpu_s_gail": cpu["gail"],
+                     "cpu_s_ours": cpu["ours"], "criterion_gail": crit["gail"], "criterion_ours": crit["ours"],
+                     "n_gail": len(per["gail"][0]), "n_ours": len(per["ours"][0]),
+                     "runs": " ".join(per["gail"][1] + per["ours"][1])})
+    return pd.DataFrame(rows, columns=TABLE1_COLUMNS)
+
+
+def table2(preset: str) -> pd.DataFrame:
+    """Task sizes and random/expert returns: ours (performance.json) beside the paper's."""
+    cfg = load_preset(preset)
+    rows = []
+    for task in cfg["tasks"]:
+        spec, perf_dir = get_task(task), Path(cfg["experts_root"]) / task
+        perf = read_performance(perf_dir)
+        rows.append({"task": spec.env_id, "paper_task": spec.paper_name, "obs_dim": spec.obs_dim,
+                     "paper_obs_dim": spec.paper_obs_dim, "act_dim": spec.act_dim,
+                     "paper_act_dim": spec.paper_act_dim,
+                     "random": f"{perf['random']['mean']:.2f} ± {perf['random']['std']:.2f}",
+                     "paper_random": f"{spec.paper_random[0]:.2f} ± {spec.paper_random[1]:.2f}",
+                     "expert": f"{perf['expert']['mean']:.2f} ± {perf['expert']['std']:.2f}",
+                     "paper_expert": f"{spec.paper_expert[0]:.2f} ± {spec.paper_expert[1]:.2f}",
+                     "expert_minus_paper": round(perf["expert"]["mean"] - spec.paper_expert[0], 2),
+                     "expert_pct_of_paper": (round(100 * perf["expert"]["mean"] / spec.paper_expert[0], 1)
+                                             if spec.paper_expert[0] > 0 else None),
+                     "n_episodes": perf["expert"]["n"], "source": str(perf_dir / "performance.json")})
+    return pd.DataFrame(rows)
+
+
+def _interactions_to(log: pd.DataFrame, level: float) -> float:
+    hit = log[(log.prr >= level) & (log.interactions > 0)]
+    return float(hit.interactions.iloc[0]) if not hit.empty else float("inf")
+
+
+def _median_ci(values: list[float]) -> tuple[float, float, float]:
+    """Median and a 95% bootstrap interval; inf where a run never reached the level."""
+    from scipy.stats import bootstrap
+
+    med = float(np.median(values))
+    finite = np.isfinite(values).all()
+    if len(values) < 2 or not finite or len(set(values)) == 1:
+        return med, med, med
+    ci = bootstrap((np.asarray(values),), np.median, n_resamples=2000, method="percentile",
+                   random_state=0).confidence_interval
+    return med, float(ci.low), float(ci.high)
+
+
+def interactions_table(preset: str) -> pd.DataFrame:
+    """Interactions each method needs to reach PRR 0.9 and 1.0 (median over seeds, 95% bootstrap CI)."""
+    runs = load_runs(preset)
+    rows = []
+    for (task, ds, algo), cell in runs[runs.algo != "bc"].groupby(["task", "ds", "algo"], sort=False):
+        row = {"task": task, "ds": ds, "algo": algo, "n": cell.seed.nunique()}
+        for level in (0.9, 1.0):
+            values = [_interactions_to(g, level) for _, g in cell.groupby("seed")]
+            med, lo, hi = _median_ci(values)
+            row.update({f"to_{level}": med, f"to_{level}_lo": lo, f"to_{level}_hi": hi,
+                        f"reached_{level}": int(np.isfinite(values).sum())})
+        row["runs"] = " ".join(sorted(set(cell.run_dir)))
+        rows.append(row)
+    table = pd.DataFrame(rows)
+    for level in (0.9, 1.0):
+        key = f"to_{level}"
+        gail = table[table.algo == "gail"].set_index(["task", "ds"])[key]
+        ours = table[table.algo == "ours"].set_index(["task", "ds"])[key]
+        ratio = (gail / ours).rename(f"gail_over_ours_{level}")
+        table = table.merge(ratio, left_on=["task", "ds"], right_index=True, how="left")
+    return table
+
+
+def _provenance(preset: str) -> str:
+    commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
+    versions = ", ".join(f"{p} {metadata.version(p)}" for p in (
+        "torch", "stable-baselines3", "sb3-contrib", "gymnasium", "mujoco", "numpy", "pandas"))
+    return (f"- preset: `{preset}`\n- commit: `{commit or 'unknown'}`\n"
+            f"- generated: {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M UTC}\n"
+            f"- machine: {platform.machine()}, {platform.processor() or platform.platform()}\n"
+            f"- packages: {versions}\n")
+
+
+def _md(frame: pd.DataFrame) -> str:
+    if frame.empty:
+        return "(no finished runs for this table)\n"
+    cols = list(frame.columns)
+    fmt = lambda v: f"{v:.3g}" if isinstance(v, float) else str(v)  # noqa: E731
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    lines += ["| " + " | ".join(fmt(v) for v in row) + " |" for row in frame.itertuples(index=False)]
+    return "\n".join(lines) + "\n"
+
+
+def write_tables(preset: str, out_dir: Path) -> dict[str, pd.DataFrame]:
+    """Tables 1, 2 and the interactions table as CSV in ``out_dir``."""
+    tables = {"table1": table1(preset), "table2": table2(preset), "interactions": interactions_table(preset)}
+    for name, frame in tables.items():
+        atomic_write_text(out_dir / f"{name}.csv", frame.to_csv(index=False))
+    return tables
+
+
+def paper_tables(preset: str, out: Path, tables_dir: Path) -> None:
+    """``paper_tables.md``: provenance, Tables 1 and 2, and the interactions table (generated)."""
+    cfg = load_preset(preset)
+    t1 = pd.read_csv(tables_dir / "table1.csv")
+    t2 = pd.read_csv(tables_dir / "table2.csv")
+    ti = pd.read_csv(tables_dir / "interactions.csv")
+    deviations = "\n".join(f"- {d}" for d in cfg["deviations"])
+    text = f"""# Measured numbers beside the paper's
+
+Generated by `snakemake paper_tables` from the run logs; do not edit by hand.
+
+## Provenance
+{_provenance(preset)}
+## Deviations of this preset from the paper
+{deviations}
+
+## Table 2: tasks, random and expert returns (ours beside the paper's)
+{_md(t2)}
+## Table 1: CPU time of GAIL over that of Ours to reach the expert's performance
+Criterion a: the first evaluation with PRR >= 1.0; b: the evaluation with the highest PRR (the run never
+reached 1.0). CPU times are means over seeds, training only (evaluation excluded).
+
+{_md(t1)}
+## Beyond the paper: interactions to reach PRR 0.9 and 1.0
+Median over seeds with a 95% bootstrap interval; `inf` where a run never reached the level (then the
+median counts it as never), `reached_*` says how many seeds did.
+
+{_md(ti)}"""
+    atomic_write_text(out, text)

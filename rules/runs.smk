@@ -1,0 +1,22 @@
+# One rule for every run of every method; the run's checkpoint is not an output, so a killed run
+# resumes from it when the workflow is rerun.
+
+
+rule run:
+    input:
+        perf=f"{EXPERTS}/{{task}}/performance.json",
+        demos=f"{EXPERTS}/{{task}}/demos.npz",
+    output:
+        ensure(f"{RESULTS}/{{task}}/ds{{ds}}/{{algo}}/seed{{seed}}/log.csv", non_empty=True),
+    log:
+        f"{LOGS}/runs/{{task}}_ds{{ds}}_{{algo}}_seed{{seed}}.log",
+    benchmark:
+        f"{LOGS}/runs/{{task}}_ds{{ds}}_{{algo}}_seed{{seed}}.tsv"
+    threads: 1
+    resources:
+        runtime=run_minutes,
+        mem_mb=4000,
+        gpu=lambda wc: int(P["common"]["device"] == "cuda"),
+    shell:
+        "python -m algos run --algo {wildcards.algo} --task {wildcards.task} --ds {wildcards.ds} "
+        "--seed {wildcards.seed} --preset {PRESET} --threads {threads} > {log} 2>&1"
