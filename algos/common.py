@@ -104,20 +104,25 @@ class ReplayBuffer:
 
 
 class TrainingClock:
-    """Process CPU time and wall time spent training; ``paused()`` excludes evaluation."""
+    """Process CPU time and wall time spent training; time between ``pause()`` and ``resume()``
+    (evaluation, checkpoints) is not counted."""
 
     def __init__(self, cpu_s: float = 0.0, wall_s: float = 0.0):
-        self.cpu_s, self.wall_s = cpu_s, wall_s
+        self.cpu_s, self.wall_s, self._paused = cpu_s, wall_s, False
         self._cpu0, self._wall0 = time.process_time(), time.perf_counter()
 
     def read(self) -> tuple[float, float]:
+        if self._paused:
+            return self.cpu_s, self.wall_s
         return (self.cpu_s + time.process_time() - self._cpu0,
                 self.wall_s + time.perf_counter() - self._wall0)
 
     def pause(self) -> None:
         self.cpu_s, self.wall_s = self.read()
+        self._paused = True
 
     def resume(self) -> None:
+        self._paused = False
         self._cpu0, self._wall0 = time.process_time(), time.perf_counter()
 
 
@@ -159,14 +164,14 @@ class RunLog:
         writer.writerows(self.rows)
         return out.getvalue()
 
-    def append(self, row: dict, tag: str, updates_per_s: float) -> None:
+    def append(self, row: dict, tag: str, rate: float, rate_name: str = "updates/s") -> None:
         missing = set(self.columns) - set(row)
         if missing:
             raise KeyError(f"log row lacks columns {sorted(missing)}")
         self.rows.append({k: row[k] for k in self.columns})
         atomic_write_text(self.run_dir / "progress.csv", self._csv())
         print(f"[{tag}] interactions {row['interactions']:>8d}  return {row['return_mean']:9.2f}  "
-              f"PRR {row['prr']:6.3f}  updates/s {updates_per_s:6.1f}", flush=True)
+              f"PRR {row['prr']:6.3f}  {rate_name} {rate:7.1f}", flush=True)
 
     def finish(self) -> None:
         atomic_write_text(self.run_dir / "log.csv", self._csv())

@@ -70,3 +70,45 @@ properties:
         type: object
         description: per-task values of the keys above
         additionalProperties: {type: object}
+  bc:
+    type: object
+    additionalProperties: false
+    required: [policy_hidden, leaky_slope, lr, batch_size, val_fraction, max_epochs, patience,
+               eval_every_epochs, obs_norm]
+    properties:
+      policy_hidden: {$ref: "#/definitions/widths"}
+      leaky_slope: {type: number, minimum: 0, exclusiveMaximum: 1}
+      lr: {$ref: "#/definitions/posnum"}
+      batch_size: {$ref: "#/definitions/posint"}
+      val_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      max_epochs: {$ref: "#/definitions/posint"}
+      patience: {$ref: "#/definitions/posint", description: "epochs without a better validation loss before stopping"}
+      eval_every_epochs: {$ref: "#/definitions/posint"}
+      obs_norm: {enum: [none, expert]}
+      task_overrides: {type: object, additionalProperties: {type: object}}
+  gail:
+    type: object
+    additionalProperties: false
+    required: [policy_hidden, disc_hidden, steps_per_iter, iterations, max_kl, cg_damping, cg_max_steps,
+               gamma, gae_lambda, critic_lr, n_critic_updates, critic_batch_size, disc_lr,
+               disc_steps, disc_entropy, expert_subsample, obs_norm, checkpoint_every_iters]
+    properties:
+      policy_hidden: {$ref: "#/definitions/widths", description: "TRPO policy and value nets (tanh)"}
+      disc_hidden: {$ref: "#/definitions/widths", description: "discriminator (tanh)"}
+      steps_per_iter: {$ref: "#/definitions/posint", description: "state-action pairs per TRPO iteration"}
+      iterations: {$ref: "#/definitions/posint"}
+      max_kl: {$ref: "#/definitions/posnum"}
+      cg_damping: {$ref: "#/definitions/posnum"}
+      cg_max_steps: {$ref: "#/definitions/posint"}
+      gamma: {type: number, exclusiveMinimum: 0, maximum: 1}
+      gae_lambda: {type: number, minimum: 0, maximum: 1}
+      critic_lr: {$ref: "#/definitions/posnum"}
+      n_critic_updates: {$ref: "#/definitions/posint"}
+      critic_batch_size: {$ref: "#/definitions/posint"}
+      disc_lr: {$ref: "#/definitions/posnum"}
+      disc_steps: {$ref: "#/definitions/posint", description: "full-batch Adam steps per iteration"}
+      disc_entropy: {type: number, minimum: 0}
+      expert_subsample: {$ref: "#/definitions/posint", description: "keep every k-th expert pair"}
+      obs_norm: {enum: [none, expert]}
+      checkpoint_every_iters: {$ref: "#/definitions/posint"}
+      task_overrides: {type: object, additionalProperties: {type: object}}

@@ -38,3 +38,35 @@ dpig:
   checkpoint_every: 50000
   task_overrides:
     humanoid: {episodes: 10000}
+bc:
+  policy_hidden: [100, 100]
+  leaky_slope: 0.01
+  lr: 1.0e-3
+  batch_size: 128
+  val_fraction: 0.3
+  max_epochs: 1000
+  patience: 20
+  eval_every_epochs: 10
+  obs_norm: none
+gail:
+  policy_hidden: [100, 100]
+  disc_hidden: [100, 100]
+  steps_per_iter: 50000
+  iterations: 500
+  max_kl: 0.01
+  cg_damping: 0.1
+  cg_max_steps: 10
+  gamma: 0.995
+  gae_lambda: 0.97
+  critic_lr: 1.0e-3
+  n_critic_updates: 5
+  critic_batch_size: 5000
+  disc_lr: 0.01
+  disc_steps: 1
+  disc_entropy: 0.001
+  expert_subsample: 20
+  obs_norm: expert
+  checkpoint_every_iters: 1
+  task_overrides:
+    reacher: {iterations: 200, expert_subsample: 1}
+    humanoid: {iterations: 1500}

@@ -12,7 +12,7 @@ tasks: [reacher]
 ds:
   reacher: [4]
 seeds: [0]
-algos: [ours, ours_nossf, ours_int]
+algos: [ours, ours_nossf, ours_int, bc, gail]
 common:
   eval_every: 100
   eval_episodes: 2
@@ -34,3 +34,34 @@ dpig:
   episodes: 2000
   max_interactions: 300
   checkpoint_every: 100
+bc:
+  policy_hidden: [100, 100]
+  leaky_slope: 0.01
+  lr: 1.0e-3
+  batch_size: 128
+  val_fraction: 0.3
+  max_epochs: 6
+  patience: 3
+  eval_every_epochs: 2
+  obs_norm: none
+gail:
+  policy_hidden: [100, 100]
+  disc_hidden: [100, 100]
+  steps_per_iter: 256
+  iterations: 3
+  max_kl: 0.01
+  cg_damping: 0.1
+  cg_max_steps: 10
+  gamma: 0.995
+  gae_lambda: 0.97
+  critic_lr: 1.0e-3
+  n_critic_updates: 2
+  critic_batch_size: 128
+  disc_lr: 0.01
+  disc_steps: 1
+  disc_entropy: 0.001
+  expert_subsample: 20
+  obs_norm: expert
+  checkpoint_every_iters: 1
+  task_overrides:
+    reacher: {expert_subsample: 1}

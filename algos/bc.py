@@ -1,0 +1,110 @@
+"""Behavioural cloning: regress the expert's actions from its states with the shared policy network.
+
+Settings as GAIL's pipeline ran BC (Adam, batch 128, a 70/30 train/validation split of the dataset's
+state-action pairs, early stopping on the validation loss). BC never touches the environment while
+training: every log row has ``interactions = 0``; one row per ``eval_every_epochs`` epochs.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from algos.common import (DeterministicPolicy, ObsNormalizer, RunLog, TrainingClock, evaluate, prr,
+                          rng_state, set_rng_state)
+from algos.datasets import Dataset
+from algos.tasks import get_task, make_env
+
+EXTRA_COLUMNS = ("epoch", "train_loss", "val_loss", "best_val_loss")
+
+
+def split(n: int, val_fraction: float, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Shuffled train and validation indices of ``n`` pairs; at least one pair in each."""
+    order = rng.permutation(n)
+    n_val = min(max(1, round(n * val_fraction)), n - 1)
+    return order[n_val:], order[:n_val]
+
+
+def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None:
+    b, task, seed = cfg["bc"], cfg["task"], cfg["seed"]
+    spec, device = get_task(task), torch.device(cfg["device"])
+    env = make_env(task)
+    low, high = env.action_space.low, env.action_space.high
+    env.close()
+    states, actions = dataset.states_actions()
+    torch.manual_seed(seed)
+    rng = np.random.default_rng(seed)
+    generator = torch.Generator(device=device).manual_seed(seed)
+    normalizer = ObsNormalizer.from_config(b["obs_norm"], states).to(device)
+    policy = DeterministicPolicy(spec.obs_dim, spec.act_dim, b["policy_hidden"], b["leaky_slope"],
+                                 low, high).to(device)
+    opt = torch.optim.Adam(policy.parameters(), lr=b["lr"])
+    train_idx, val_idx = split(len(states), b["val_fraction"], rng)
+    with torch.no_grad():
+        s_all = normalizer(torch.as_tensor(states, device=device))
+    a_all = torch.as_tensor(actions, device=device)
+    s_tr, a_tr, s_val, a_val = s_all[train_idx], a_all[train_idx], s_all[val_idx], a_all[val_idx]
+    acting = nn.Sequential(normalizer, policy)
+    ckpt_path = run_dir / "checkpoint.pt"
+    state = {"epoch": 0, "updates": 0, "best_val": float("inf"), "best": None, "since_best": 0,
+             "train_loss": float("nan")}
+    log, clock = RunLog(run_dir, EXTRA_COLUMNS), TrainingClock()
+    if ckpt_path.exists():
+        ckpt = torch.load(ckpt_path, weights_only=False)
+        policy.load_state_dict(ckpt["policy"])
+        opt.load_state_dict(ckpt["opt"])
+        set_rng_state(ckpt["rng"], rng, generator)
+        state, log, clock = ckpt["state"], RunLog(run_dir, EXTRA_COLUMNS, ckpt["rows"]), TrainingClock(*ckpt["clock"])
+    tag = f"bc {task} ds{cfg['ds']} seed{seed}"
+
+    def val_loss() -> float:
+        with torch.no_grad():
+            return float(F.mse_loss(policy(s_val), a_val))
+
+    def log_row(val: float) -> None:
+        clock.pause()
+        returns = evaluate(task, acting, cfg["eval_episodes"], cfg["eval_seed"], device)
+        cpu_s, wall_s = clock.read()
+        mean = float(np.mean(returns))
+        log.append({"interactions": 0, "episodes": 0, "updates": state["updates"],
+                    "cpu_time_s": round(cpu_s, 3), "wall_time_s": round(wall_s, 3), "return_mean": mean,
+                    "return_std": float(np.std(returns)), "prr": prr(mean, performance),
+                    "epoch": state["epoch"], "train_loss": state["train_loss"], "val_loss": val,
+                    "best_val_loss": state["best_val"]}, tag, state["updates"] / max(wall_s, 1e-9))
+        torch.save({"policy": policy.state_dict(), "opt": opt.state_dict(), "rng": rng_state(rng, generator),
+                    "state": state, "rows": log.rows, "clock": (clock.cpu_s, clock.wall_s)}, ckpt_path)
+        clock.resume()
+
+    if not log.rows:
+        log_row(val_loss())
+    while state["epoch"] < b["max_epochs"] and state["since_best"] < b["patience"]:
+        order = torch.randperm(len(s_tr), generator=generator, device=device)
+        losses = []
+        for start in range(0, len(order), b["batch_size"]):
+            i = order[start:start + b["batch_size"]]
+            loss = F.mse_loss(policy(s_tr[i]), a_tr[i])
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            losses.append(loss.detach())
+            state["updates"] += 1
+        state["epoch"] += 1
+        state["train_loss"] = float(torch.stack(losses).mean())
+        val = val_loss()
+        if val < state["best_val"]:  # early stopping keeps the best policy on the validation split
+            state.update(best_val=val, since_best=0,
+                         best={k: v.clone() for k, v in policy.state_dict().items()})
+        else:
+            state["since_best"] += 1
+        if state["epoch"] % b["eval_every_epochs"] == 0:
+            log_row(val)
+    policy.load_state_dict(state["best"])
+    log_row(val_loss())  # the kept (best) policy
+    torch.save({"policy": acting.state_dict(), "obs_dim": spec.obs_dim, "act_dim": spec.act_dim,
+                "hidden": b["policy_hidden"], "leaky_slope": b["leaky_slope"]}, run_dir / "policy.pt")
+    log.finish()
+    ckpt_path.unlink(missing_ok=True)

@@ -1,0 +1,219 @@
+"""GAIL (Ho & Ermon 2016) with an sb3-contrib TRPO generator, composed rather than rewritten.
+
+The discriminator D(s, a) = sigmoid(logit) is the probability that (s, a) is the expert's. A VecEnv
+wrapper gives the generator the reward -log(1 - D(s, a)) = softplus(logit) in place of the task's
+reward (which Monitor still records, for the evaluation numbers only) and standardises observations
+with the expert data's statistics. Each TRPO iteration is one ``learn`` call; at the end of its rollout
+the discriminator takes ``disc_steps`` full-batch Adam steps on that rollout against the expert pairs.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from algos.common import RunLog, TrainingClock, prr
+from algos.datasets import Dataset
+from algos.experts import rollout_returns
+from algos.tasks import get_task
+
+EXTRA_COLUMNS = ("iteration", "disc_loss", "disc_expert_acc", "disc_gen_acc", "gen_reward_mean",
+                 "true_ep_return")
+
+
+class Discriminator(nn.Module):
+    """tanh perceptron on concat(s, a): (B, obs_dim), (B, act_dim) -> logit (B,)."""
+
+    def __init__(self, obs_dim: int, act_dim: int, hidden: list[int]):
+        super().__init__()
+        layers, width = [], obs_dim + act_dim
+        for h in hidden:
+            layers += [nn.Linear(width, h), nn.Tanh()]
+            width = h
+        self.net = nn.Sequential(*layers, nn.Linear(width, 1))
+
+    def forward(self, states: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+        return self.net(torch.cat([states, actions], -1)).squeeze(-1)
+
+    @torch.no_grad()
+    def reward(self, states: np.ndarray, actions: np.ndarray) -> np.ndarray:
+        """-log(1 - D(s, a)) for (n, obs_dim) normalised states and (n, act_dim) executed actions."""
+        logit = self(torch.as_tensor(states, dtype=torch.float32), torch.as_tensor(actions, dtype=torch.float32))
+        return F.softplus(logit).numpy()
+
+
+def discriminator_loss(disc: Discriminator, expert: tuple[torch.Tensor, torch.Tensor],
+                       gen: tuple[torch.Tensor, torch.Tensor], entropy_coef: float) -> tuple[torch.Tensor, dict]:
+    """Logistic loss (expert = 1, generator = 0), each class's mean, minus entropy_coef * mean entropy."""
+    logit_e, logit_g = disc(*expert), disc(*gen)
+    bce = F.softplus(-logit_e).mean() + F.softplus(logit_g).mean()
+    logits = torch.cat([logit_e, logit_g])
+    p = torch.sigmoid(logits)
+    entropy = (F.softplus(-logits) * p + F.softplus(logits) * (1 - p)).mean()  # Bernoulli entropy
+    stats = {"disc_expert_acc": float((logit_e > 0).float().mean()),
+             "disc_gen_acc": float((logit_g < 0).float().mean())}
+    return bce - entropy_coef * entropy, stats
+
+
+def make_reward_wrapper():
+    """The VecEnv wrapper class (SB3 is imported here, not at module import)."""
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    class DiscriminatorReward(VecEnvWrapper):
+        """Standardise observations by fixed (mean, std) and reward -log(1 - D(s_t, a_t)).
+
+        The task's reward of each step goes to ``info["true_reward"]``.
+        """
+
+        def __init__(self, venv, disc: Discriminator, mean: np.ndarray, std: np.ndarray):
+            super().__init__(venv)
+            self.disc, self.mean, self.std = disc, mean, std
+            self._obs = self._actions = None
+
+        def normalize(self, obs: np.ndarray) -> np.ndarray:
+            return ((obs - self.mean) / self.std).astype(np.float32)
+
+        def reset(self):
+            self._obs = self.normalize(self.venv.reset())
+            return self._obs
+
+        def step_async(self, actions: np.ndarray) -> None:
+            self._actions = actions
+            self.venv.step_async(actions)
+
+        def step_wait(self):
+            obs, true_reward, dones, infos = self.venv.step_wait()
+            reward = self.disc.reward(self._obs, self._actions)
+            for i, info in enumerate(infos):
+                info["true_reward"] = float(true_reward[i])
+                if "terminal_observation" in info:
+                    info["terminal_observation"] = self.normalize(info["terminal_observation"])
+            self._obs = self.normalize(obs)
+            return self._obs, reward, dones, infos
+
+    return DiscriminatorReward
+
+
+def _expert_pairs(dataset: Dataset, subsample: int) -> tuple[np.ndarray, np.ndarray]:
+    """Expert pairs, every ``subsample``-th step of each trajectory (Ho & Ermon's pipeline)."""
+    states = np.concatenate([t.obs[:-1][::subsample] for t in dataset.trajectories])
+    actions = np.concatenate([t.acts[::subsample] for t in dataset.trajectories])
+    return states, actions
+
+
+def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None:
+    from sb3_contrib import TRPO
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.logger import Logger
+
+    g, task, seed = cfg["gail"], cfg["task"], cfg["seed"]
+    spec = get_task(task)
+    all_states, _ = dataset.states_actions()
+    if g["obs_norm"] == "expert":
+        mean, std = all_states.mean(0), np.maximum(all_states.std(0), 1e-6)
+    else:
+        mean, std = np.zeros(spec.obs_dim), np.ones(spec.obs_dim)
+    s_e, a_e = _expert_pairs(dataset, g["expert_subsample"])
+    expert = (torch.as_tensor((s_e - mean) / std, dtype=torch.float32), torch.as_tensor(a_e))
+    torch.manual_seed(seed)
+    disc = Discriminator(spec.obs_dim, spec.act_dim, g["disc_hidden"])
+    disc_opt = torch.optim.Adam(disc.parameters(), lr=g["disc_lr"])
+    ckpt_model, ckpt_state = run_dir / "checkpoint_trpo.zip", run_dir / "checkpoint.pt"
+    counters = {"iteration": 0, "episodes": 0}
+    log, clock = RunLog(run_dir, EXTRA_COLUMNS), TrainingClock()
+    if ckpt_state.exists():
+        state = torch.load(ckpt_state, weights_only=False)
+        disc.load_state_dict(state["disc"])
+        disc_opt.load_state_dict(state["disc_opt"])
+        counters, log = state["counters"], RunLog(run_dir, EXTRA_COLUMNS, state["rows"])
+        clock = TrainingClock(*state["clock"])
+        torch.set_rng_state(state["torch_rng"])
+        np.random.set_state(state["np_rng"])
+    # A resumed run restarts its environment from a reset seeded by the iteration it resumes at.
+    venv = make_reward_wrapper()(
+        make_vec_env(spec.env_id, n_envs=1, seed=seed * 1_000_000 + counters["iteration"]), disc, mean, std)
+    if ckpt_state.exists():
+        model = TRPO.load(ckpt_model, env=venv, device="cpu")
+        print(f"[gail {task}] resuming at iteration {counters['iteration']}")
+    else:
+        model = TRPO("MlpPolicy", venv, n_steps=g["steps_per_iter"], batch_size=g["critic_batch_size"],
+                     gamma=g["gamma"], gae_lambda=g["gae_lambda"], cg_max_steps=g["cg_max_steps"],
+                     cg_damping=g["cg_damping"], n_critic_updates=g["n_critic_updates"],
+                     learning_rate=g["critic_lr"], target_kl=g["max_kl"], seed=seed, device="cpu",
+                     policy_kwargs={"net_arch": {"pi": g["policy_hidden"], "vf": g["policy_hidden"]}})
+    model.set_logger(Logger(folder=None, output_formats=[]))
+    tag = f"gail {task} ds{cfg['ds']} seed{seed}"
+    iteration_stats: dict = {}
+
+    class TrainDiscriminator(BaseCallback):
+        """After each rollout: count episodes, then train D on the rollout against the expert pairs."""
+
+        def _on_step(self) -> bool:
+            counters["episodes"] += int(np.sum(self.locals["dones"]))
+            return True
+
+        def _on_rollout_end(self) -> None:
+            buf = self.model.rollout_buffer
+            obs = torch.as_tensor(buf.observations.reshape(-1, spec.obs_dim), dtype=torch.float32)
+            space = self.model.action_space
+            acts = torch.as_tensor(np.clip(buf.actions.reshape(-1, spec.act_dim), space.low, space.high),
+                                   dtype=torch.float32)
+            for _ in range(g["disc_steps"]):
+                loss, stats = discriminator_loss(disc, expert, (obs, acts), g["disc_entropy"])
+                disc_opt.zero_grad(set_to_none=True)
+                loss.backward()
+                disc_opt.step()
+            iteration_stats.update(stats, disc_loss=float(loss.detach()), gen_reward_mean=float(buf.rewards.mean()))
+
+    def log_row() -> None:
+        clock.pause()
+        policy = model.policy
+
+        def act(obs):
+            action, _ = policy.predict(((obs - mean) / std).astype(np.float32), deterministic=True)
+            return np.clip(action, model.action_space.low, model.action_space.high)
+
+        returns = rollout_returns(task, act, cfg["eval_episodes"], cfg["eval_seed"])
+        cpu_s, wall_s = clock.read()
+        ret = float(np.mean(returns))
+        infos = list(model.ep_info_buffer or [])
+        log.append({"interactions": model.num_timesteps, "episodes": counters["episodes"],
+                    "updates": counters["iteration"], "cpu_time_s": round(cpu_s, 3),
+                    "wall_time_s": round(wall_s, 3), "return_mean": ret, "return_std": float(np.std(returns)),
+                    "prr": prr(ret, performance), "iteration": counters["iteration"],
+                    "true_ep_return": float(np.mean([e["r"] for e in infos])) if infos else float("nan"),
+                    **{k: iteration_stats.get(k, float("nan")) for k in
+                       ("disc_loss", "disc_expert_acc", "disc_gen_acc", "gen_reward_mean")}},
+                   tag, model.num_timesteps / max(wall_s, 1e-9), "steps/s")
+        clock.resume()
+
+    def checkpoint() -> None:
+        clock.pause()
+        model.save(ckpt_model)
+        torch.save({"disc": disc.state_dict(), "disc_opt": disc_opt.state_dict(), "counters": dict(counters),
+                    "rows": log.rows, "clock": (clock.cpu_s, clock.wall_s), "torch_rng": torch.get_rng_state(),
+                    "np_rng": np.random.get_state()}, ckpt_state)
+        clock.resume()
+
+    if not log.rows:
+        log_row()
+    callback = TrainDiscriminator()
+    while counters["iteration"] < g["iterations"]:
+        before = model.num_timesteps
+        model.learn(g["steps_per_iter"], reset_num_timesteps=False, callback=callback)
+        counters["iteration"] += 1
+        last = counters["iteration"] == g["iterations"]
+        if before // cfg["eval_every"] != model.num_timesteps // cfg["eval_every"] or last:
+            log_row()
+        if counters["iteration"] % g["checkpoint_every_iters"] == 0 and not last:
+            checkpoint()
+    torch.save({"policy": model.policy.state_dict(), "obs_mean": mean, "obs_std": std,
+                "hidden": g["policy_hidden"]}, run_dir / "policy.pt")
+    log.finish()
+    ckpt_model.unlink(missing_ok=True)
+    ckpt_state.unlink(missing_ok=True)
