@@ -112,7 +112,8 @@ def train_expert(task: str, out: Path | str, settings: dict, seed: int = 0, thre
     Training runs in chunks of ``settings['chunk_timesteps']``; after each chunk the model and its
     VecNormalize statistics are saved to ``out/checkpoint``. Rerunning after a kill continues from the
     last chunk (the environments restart from a seeded reset there, so a resumed expert is not bitwise
-    the one an uninterrupted run gives; an uninterrupted run with the same seed and threads is).
+    the one an uninterrupted run gives; an uninterrupted run with the same seed and threads is). A
+    finished expert is left alone unless ``total_timesteps`` was raised, in which case it trains on.
     """
     from sb3_contrib import TRPO
     from stable_baselines3.common.logger import Logger
@@ -120,23 +121,23 @@ def train_expert(task: str, out: Path | str, settings: dict, seed: int = 0, thre
 
     out = Path(out)
     ckpt = out / "checkpoint"
-    if (out / MODEL_FILE).exists() and not ckpt.exists():
-        print(f"[expert {task}] {out / MODEL_FILE} exists; nothing to do")
-        return out
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(threads)
     total, chunk = int(settings["total_timesteps"]), int(settings["chunk_timesteps"])
     rollout = settings["n_envs"] * settings["n_steps"]
     if chunk % rollout:
         raise ValueError(f"chunk_timesteps {chunk} is not a multiple of n_envs * n_steps = {rollout}")
-    atomic_write_text(out / "train_config.yaml",
-                      yaml.safe_dump({"task": task, "seed": seed, "threads": threads, **settings}))
     log = _ProgressLog(out / LOG_FILE, task)
     hyper = {k: settings[k] for k in ("n_steps", "batch_size", "gamma", "gae_lambda", "cg_max_steps",
                                       "cg_damping", "n_critic_updates", "learning_rate", "target_kl")}
-    if (ckpt / MODEL_FILE).exists():
-        venv = VecNormalize.load(str(ckpt / STATS_FILE), _vec_env(task, settings["n_envs"], seed))
-        model = TRPO.load(ckpt / MODEL_FILE, env=venv, device="cpu")
+    # Resume from the last chunk, or extend a finished expert whose budget was raised.
+    source = ckpt if (ckpt / MODEL_FILE).exists() else out if (out / MODEL_FILE).exists() else None
+    if source is not None:
+        venv = VecNormalize.load(str(source / STATS_FILE), _vec_env(task, settings["n_envs"], seed))
+        model = TRPO.load(source / MODEL_FILE, env=venv, device="cpu")
+        if source == out and model.num_timesteps >= total:
+            print(f"[expert {task}] {out / MODEL_FILE} has {model.num_timesteps} steps; nothing to do")
+            return out
         log.truncate_after(model.num_timesteps)
         print(f"[expert {task}] resuming at {model.num_timesteps} steps")
     else:
@@ -144,6 +145,8 @@ def train_expert(task: str, out: Path | str, settings: dict, seed: int = 0, thre
         venv = VecNormalize(_vec_env(task, settings["n_envs"], seed))
         model = TRPO("MlpPolicy", venv, seed=seed, device="cpu",
                      policy_kwargs={"net_arch": list(settings["net_arch"])}, **hyper)
+    atomic_write_text(out / "train_config.yaml",
+                      yaml.safe_dump({"task": task, "seed": seed, "threads": threads, **settings}))
     model.set_logger(Logger(folder=None, output_formats=[]))
     while model.num_timesteps < total:
         model.learn(min(chunk, total - model.num_timesteps), reset_num_timesteps=False,

@@ -119,3 +119,32 @@ def test_same_seed_trains_the_same_expert(experts_root, tmp_path):
     np.testing.assert_array_equal(load_expert(out).act(obs), load_expert(experts_root / "reacher").act(obs))
     other = train_expert("reacher", tmp_path / "other", expert_settings("reacher", **TINY_TRPO), seed=1)
     assert not np.array_equal(load_expert(other).act(obs), load_expert(out).act(obs))
+
+
+def test_killed_expert_training_resumes_from_its_last_chunk(tmp_path, monkeypatch):
+    from sb3_contrib import TRPO
+
+    from algos.experts import expert_settings, train_expert
+    from tests.conftest import TINY_TRPO
+
+    original, calls = TRPO.learn, {"n": 0}
+
+    def dying_learn(self, *args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise KeyboardInterrupt
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(TRPO, "learn", dying_learn)
+    settings = expert_settings("reacher", **TINY_TRPO)
+    with pytest.raises(KeyboardInterrupt):
+        train_expert("reacher", tmp_path / "e", settings)
+    assert (tmp_path / "e" / "checkpoint" / MODEL_FILE).exists() and not (tmp_path / "e" / MODEL_FILE).exists()
+    monkeypatch.setattr(TRPO, "learn", original)
+    train_expert("reacher", tmp_path / "e", settings)
+    rows = (tmp_path / "e" / LOG_FILE).read_text().splitlines()[1:]
+    assert [int(r.split(",")[0]) for r in rows] == [512, 1024]
+    assert load_expert(tmp_path / "e").model.num_timesteps == 1024
+    # a raised budget extends the finished expert
+    train_expert("reacher", tmp_path / "e", {**settings, "total_timesteps": 1536})
+    assert load_expert(tmp_path / "e").model.num_timesteps == 1536
