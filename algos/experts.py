@@ -5,6 +5,8 @@ An expert directory ``experts/<task>/`` holds
 - ``model.zip``: the sb3-contrib TRPO model;
 - ``vecnormalize.pkl``: its VecNormalize statistics (the policy acts on normalised observations);
 - ``training_log.csv``: one row per TRPO rollout (timesteps, episode return, steps/s);
+- ``selection_log.csv``: the deterministic return after each chunk; with ``select_episodes`` > 0 the
+  chunk that scored best is the expert (model selection as rl-baselines3-zoo's EvalCallback does);
 - ``train_config.yaml``: the settings it was trained with;
 - ``performance.json``: expert and uniform-random returns (mean, std, n, seeds): our Table 2.
 
@@ -30,6 +32,7 @@ from algos.tasks import get_task, make_env
 MODEL_FILE = "model.zip"
 STATS_FILE = "vecnormalize.pkl"
 LOG_FILE = "training_log.csv"
+SELECTION_FILE = "selection_log.csv"
 PERF_FILE = "performance.json"
 LOG_COLUMNS = ("timesteps", "episodes", "ep_return_mean", "ep_len_mean", "steps_per_s", "wall_time_s")
 
@@ -154,10 +157,39 @@ def train_expert(task: str, out: Path | str, settings: dict, seed: int = 0, thre
         ckpt.mkdir(exist_ok=True)
         model.save(ckpt / MODEL_FILE)
         venv.save(str(ckpt / STATS_FILE))
-    model.save(out / MODEL_FILE)
-    venv.save(str(out / STATS_FILE))
+        if settings["select_episodes"]:
+            _keep_if_best(task, model, venv, ckpt, settings, out / SELECTION_FILE)
+    if settings["select_episodes"]:  # the chunk with the best deterministic return is the expert
+        shutil.copy(ckpt / f"best_{MODEL_FILE}", out / MODEL_FILE)
+        shutil.copy(ckpt / f"best_{STATS_FILE}", out / STATS_FILE)
+    else:
+        model.save(out / MODEL_FILE)
+        venv.save(str(out / STATS_FILE))
     shutil.rmtree(ckpt, ignore_errors=True)
     return out
+
+
+def _keep_if_best(task: str, model, venv, ckpt: Path, settings: dict, selection_log: Path) -> None:
+    """Score the policy after a chunk (deterministic, ``select_episodes`` episodes with their own seeds)
+    and keep it in ``ckpt`` if it beats the best so far; one row per chunk in ``selection_log``."""
+    rms = venv.obs_rms
+    expert = Expert(model, rms.mean.copy(), rms.var.copy(), float(venv.clip_obs), float(venv.epsilon))
+    score = float(np.mean(rollout_returns(task, expert.act, settings["select_episodes"],
+                                          settings["select_seed"])))
+    best_file = ckpt / "best.json"
+    best = json.loads(best_file.read_text()) if best_file.exists() else None
+    if selection_log.exists():  # drop rows a killed run logged after its last checkpoint
+        rows = [r for r in selection_log.read_text().splitlines()[1:] if int(r.split(",")[0]) < model.num_timesteps]
+    else:
+        rows = []
+    rows.append(f"{model.num_timesteps},{score:.4f}")
+    atomic_write_text(selection_log, "timesteps,deterministic_return\n" + "\n".join(rows) + "\n")
+    if best is None or score > best["return"]:
+        model.save(ckpt / f"best_{MODEL_FILE}")
+        venv.save(str(ckpt / f"best_{STATS_FILE}"))
+        atomic_write_text(best_file, json.dumps({"timesteps": model.num_timesteps, "return": score}))
+    print(f"[expert {task}] steps {model.num_timesteps:>8d}  deterministic return {score:9.2f}  "
+          f"(best {max(score, best['return']) if best else score:.2f})", flush=True)
 
 
 @dataclass

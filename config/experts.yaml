@@ -15,11 +15,18 @@ defaults:
   total_timesteps: 1000000
   net_arch: [64, 64]         # SB3's MlpPolicy default for on-policy algorithms (tanh)
   chunk_timesteps: 102400    # checkpoint every this many steps (a multiple of n_envs * n_steps)
+  # Model selection (ours, not the zoo's tuned settings): after each chunk the policy is scored over
+  # select_episodes deterministic episodes (seeds select_seed + i, apart from performance.json's) and
+  # the best-scoring chunk becomes the expert. TRPO on Hopper peaked at ~400k steps and then declined
+  # (seed 0: deterministic 2114 at 1M), hence this. 0 turns it off (the last chunk is the expert).
+  select_episodes: 5
+  select_seed: 50000
 tasks:
   reacher:
-    # No zoo entry. We keep the MuJoCo defaults and give it the same 1M-step budget; Reacher's
-    # 50-step episodes make that ~20k episodes.
-    {}
+    # No zoo entry. We kept the MuJoCo defaults and the same 1M-step budget (Reacher's 50-step
+    # episodes make that ~20k episodes): one run, seed 0, no sweep; it reached -4.28 (paper -3.93),
+    # within the target, so no model selection was needed.
+    select_episodes: 0
   halfcheetah:
     target_kl: 0.04          # zoo
   hopper: {}

@@ -1,4 +1,6 @@
 # The preset, the grid and the paths every rule file uses.
+import os
+
 from algos.config import load_preset
 from algos.tasks import get_task
 
@@ -9,10 +11,11 @@ EXPERTS = P["experts_root"]
 RESULTS = f"results/{PRESET}"
 LOGS = f"logs/{PRESET}"
 # The default preset writes the top-level figures and paper_tables.md; others write under results/.
-REPORTS = "." if PRESET == "laptop" else RESULTS
+PAPER_TABLES = "paper_tables.md" if PRESET == "laptop" else f"{RESULTS}/paper_tables.md"
 FIGURES = "figures" if PRESET == "laptop" else f"{RESULTS}/figures"
 FIGURE1_ALGOS = [a for a in P["algos"] if a != "mgail"]
-ALGOS_FIG1 = ",".join(FIGURE1_ALGOS)
+PRESET_FLAG = f"--preset {PRESET}" if "experts" in P else ""  # a preset's own (tiny) experts
+ENV = "../envs/dpig.yaml"
 HAS_FIGURE2 = "mgail" in P["algos"] and "hopper" in P["tasks"]
 
 
@@ -33,6 +36,18 @@ def grid(algos, tasks=None):
             for a in algos for s in P["seeds"]]
 
 
-def run_minutes(wildcards):
-    """Slurm runtime of one run: generous for the paper preset, whose runs are long."""
-    return {"smoke": 10, "laptop": 120}.get(PRESET, 48 * 60)
+def output_folder(wildcards, output):
+    return os.path.dirname(output[0])
+
+
+def input_folder(wildcards, input):
+    return os.path.dirname(input[0])
+
+
+def output_stem(wildcards, output):
+    return os.path.splitext(output[0])[0]
+
+
+# Slurm runtimes (minutes): generous for the paper preset, whose runs are long.
+RUN_MINUTES = {"smoke": 10, "laptop": 120}.get(PRESET, 48 * 60)
+EXPERT_MINUTES = 10 if PRESET == "smoke" else 300

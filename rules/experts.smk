@@ -1,5 +1,4 @@
 # Experts and their datasets. Shipped experts (experts/) are only trained where their files are missing.
-PRESET_FLAG = f"--preset {PRESET}" if "experts" in P else ""
 
 
 rule train_expert:
@@ -7,17 +6,22 @@ rule train_expert:
         model=f"{EXPERTS}/{{task}}/model.zip",
         stats=f"{EXPERTS}/{{task}}/vecnormalize.pkl",
         log=f"{EXPERTS}/{{task}}/training_log.csv",
+    params:
+        out=output_folder,
+        preset=PRESET_FLAG,
     log:
         f"{LOGS}/experts/{{task}}.train.log",
     benchmark:
         f"{LOGS}/experts/{{task}}.train.tsv"
     threads: 1
     resources:
-        runtime=lambda wc: 10 if PRESET == "smoke" else 180,
+        runtime=EXPERT_MINUTES,
         mem_mb=2000,
+    conda:
+        ENV
     shell:
-        "python -m algos expert --task {wildcards.task} --out {EXPERTS}/{wildcards.task} "
-        "--threads {threads} {PRESET_FLAG} > {log} 2>&1"
+        "python -m algos expert --task {wildcards.task} --out {params.out} --threads {threads} "
+        "{params.preset} > {log} 2>&1"
 
 
 rule evaluate_expert:
@@ -26,6 +30,9 @@ rule evaluate_expert:
         rules.train_expert.output.stats,
     output:
         ensure(f"{EXPERTS}/{{task}}/performance.json", non_empty=True),
+    params:
+        out=output_folder,
+        preset=PRESET_FLAG,
     log:
         f"{LOGS}/experts/{{task}}.evaluate.log",
     benchmark:
@@ -34,9 +41,11 @@ rule evaluate_expert:
     resources:
         runtime=30,
         mem_mb=2000,
+    conda:
+        ENV
     shell:
-        "python -m algos evaluate-expert --task {wildcards.task} --out {EXPERTS}/{wildcards.task} "
-        "--threads {threads} {PRESET_FLAG} > {log} 2>&1"
+        "python -m algos evaluate-expert --task {wildcards.task} --out {params.out} --threads {threads} "
+        "{params.preset} > {log} 2>&1"
 
 
 rule demos:
@@ -45,12 +54,18 @@ rule demos:
         rules.train_expert.output.stats,
     output:
         ensure(f"{EXPERTS}/{{task}}/demos.npz", non_empty=True),
+    params:
+        expert=input_folder,
     log:
         f"{LOGS}/experts/{{task}}.demos.log",
+    benchmark:
+        f"{LOGS}/experts/{{task}}.demos.tsv"
     threads: 1
     resources:
         runtime=30,
         mem_mb=4000,
+    conda:
+        ENV
     shell:
-        "python -m algos demos --task {wildcards.task} --expert {EXPERTS}/{wildcards.task} "
-        "--out {output} --threads {threads} > {log} 2>&1"
+        "python -m algos demos --task {wildcards.task} --expert {params.expert} --out {output} "
+        "--threads {threads} > {log} 2>&1"

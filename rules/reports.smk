@@ -7,10 +7,17 @@ rule figure1:
     output:
         png=f"{FIGURES}/figure1.png",
         pdf=f"{FIGURES}/figure1.pdf",
+    params:
+        preset=PRESET,
+        algos=",".join(FIGURE1_ALGOS),
+        stem=output_stem,
     log:
         f"{LOGS}/figure1.log",
+    conda:
+        ENV
     shell:
-        "python -m algos report figure1 --preset {PRESET} --algos {ALGOS_FIG1} --out {FIGURES}/figure1 > {log} 2>&1"
+        "python -m algos report figure1 --preset {params.preset} --algos {params.algos} "
+        "--out {params.stem} > {log} 2>&1"
 
 
 rule figure2:
@@ -19,10 +26,15 @@ rule figure2:
     output:
         png=f"{FIGURES}/figure2.png",
         pdf=f"{FIGURES}/figure2.pdf",
+    params:
+        preset=PRESET,
+        stem=output_stem,
     log:
         f"{LOGS}/figure2.log",
+    conda:
+        ENV
     shell:
-        "python -m algos report figure2 --preset {PRESET} --out {FIGURES}/figure2 > {log} 2>&1"
+        "python -m algos report figure2 --preset {params.preset} --out {params.stem} > {log} 2>&1"
 
 
 rule tables:
@@ -33,10 +45,15 @@ rule tables:
         table1=f"{RESULTS}/table1.csv",
         table2=f"{RESULTS}/table2.csv",
         interactions=f"{RESULTS}/interactions.csv",
+    params:
+        preset=PRESET,
+        out=output_folder,
     log:
         f"{LOGS}/tables.log",
+    conda:
+        ENV
     shell:
-        "python -m algos report tables --preset {PRESET} --out {RESULTS} > {log} 2>&1"
+        "python -m algos report tables --preset {params.preset} --out {params.out} > {log} 2>&1"
 
 
 rule table1:
@@ -53,8 +70,14 @@ rule paper_tables:
     input:
         rules.tables.output,
     output:
-        f"{REPORTS}/paper_tables.md",
+        PAPER_TABLES,
+    params:
+        preset=PRESET,
+        tables=input_folder,
     log:
         f"{LOGS}/paper_tables.log",
+    conda:
+        ENV
     shell:
-        "python -m algos report paper_tables --preset {PRESET} --tables {RESULTS} --out {output} > {log} 2>&1"
+        "python -m algos report paper_tables --preset {params.preset} --tables {params.tables} "
+        "--out {output} > {log} 2>&1"

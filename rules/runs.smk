@@ -8,15 +8,19 @@ rule run:
         demos=f"{EXPERTS}/{{task}}/demos.npz",
     output:
         ensure(f"{RESULTS}/{{task}}/ds{{ds}}/{{algo}}/seed{{seed}}/log.csv", non_empty=True),
+    params:
+        preset=PRESET,
     log:
         f"{LOGS}/runs/{{task}}_ds{{ds}}_{{algo}}_seed{{seed}}.log",
     benchmark:
         f"{LOGS}/runs/{{task}}_ds{{ds}}_{{algo}}_seed{{seed}}.tsv"
     threads: 1
     resources:
-        runtime=run_minutes,
+        runtime=RUN_MINUTES,
         mem_mb=4000,
-        gpu=lambda wc: int(P["common"]["device"] == "cuda"),
+        gpu=int(P["common"]["device"] == "cuda"),
+    conda:
+        ENV
     shell:
         "python -m algos run --algo {wildcards.algo} --task {wildcards.task} --ds {wildcards.ds} "
-        "--seed {wildcards.seed} --preset {PRESET} --threads {threads} > {log} 2>&1"
+        "--seed {wildcards.seed} --preset {params.preset} --threads {threads} > {log} 2>&1"

@@ -13,7 +13,7 @@ from algos.experts import evaluate_expert, expert_settings, train_expert
 
 REPO = Path(__file__).resolve().parent.parent
 TINY_TRPO = {"n_envs": 2, "n_steps": 256, "batch_size": 64, "n_critic_updates": 2,
-             "total_timesteps": 1024, "chunk_timesteps": 512, "net_arch": [16, 16]}
+             "total_timesteps": 1024, "chunk_timesteps": 512, "net_arch": [16, 16], "select_episodes": 5}
 
 os.chdir(REPO)  # the command line and presets read config/ relative to the repository
 torch.set_num_threads(1)

@@ -227,3 +227,18 @@ def test_missing_inputs_and_changed_config_are_clear_errors(experts_root, tmp_pa
 def test_run_config_records_the_variant(experts_root):
     cfg = run_config("smoke", "ours_int", "reacher", 4, 0)
     assert cfg["algo"] == "ours_int" and cfg["dpig"]["obs_norm"] == "none"
+
+
+@pytest.mark.parametrize("algo", ["ours", "ours_nossf", "ours_int"])
+def test_fast_update_matches_the_plain_algorithm(algo):
+    from tests.plain_dpig import plain_update
+
+    fast = make_agent(algo)
+    plain = copy.deepcopy(fast)
+    plain.generator.set_state(fast.generator.get_state())
+    for _ in range(5):
+        fast.update()
+        plain_update(plain)
+    for name in ("policy", "reward_net", "screening_net"):
+        for a, b in zip(getattr(fast, name).parameters(), getattr(plain, name).parameters()):
+            torch.testing.assert_close(a, b, rtol=1e-4, atol=1e-6)

@@ -22,6 +22,17 @@ def test_tiny_training_writes_every_expert_file(experts_root):
     assert perf["expert_mode"] == "deterministic"
 
 
+def test_model_selection_keeps_the_best_chunk(experts_root):
+    from algos.experts import SELECTION_FILE, expert_settings, rollout_returns
+
+    rows = [r.split(",") for r in (experts_root / "reacher" / SELECTION_FILE).read_text().splitlines()[1:]]
+    assert [int(t) for t, _ in rows] == [512, 1024]
+    settings = expert_settings("reacher")
+    expert = load_expert(experts_root / "reacher")
+    score = np.mean(rollout_returns("reacher", expert.act, 5, settings["select_seed"]))
+    assert score == pytest.approx(max(float(r) for _, r in rows), abs=1e-3)
+
+
 def test_expert_save_load_gives_identical_actions(experts_root):
     a, b = load_expert(experts_root / "hopper"), load_expert(experts_root / "hopper")
     obs = np.random.default_rng(0).normal(size=(32, 11))

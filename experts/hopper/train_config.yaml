@@ -12,6 +12,8 @@ net_arch:
 - 64
 - 64
 seed: 0
+select_episodes: 5
+select_seed: 50000
 target_kl: 0.01
 task: hopper
 threads: 1

@@ -1,0 +1,111 @@
+"""DPIG update speed: updates/s at the paper's and the laptop preset's widths, against the FLOP floor.
+
+For each width it prints the FLOPs of one update counted from the layer sizes, the floor time (every
+matrix product of the update timed on its own, at its own shape, in this run), the measured time of
+``DPIG.update``, the plain literal Algorithm 1 of
+``tests/plain_dpig.py``, utilisation = floor / measured, and the speed-up over the plain update.
+
+    python -m benchmarks.bench_dpig_update [--threads 1] [--device cpu] [--repeats 30]
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import time
+
+import numpy as np
+import torch
+
+from algos.config import run_config
+from algos.dpig import DPIG
+from tests.plain_dpig import plain_update
+
+
+def make_agent(preset: str, task: str, device: str) -> DPIG:
+    cfg = run_config(preset, "ours", task, 4, 0)["dpig"]
+    rng = np.random.default_rng(0)
+    from algos.tasks import get_task
+
+    spec = get_task(task)
+    states = rng.normal(size=(4000, spec.obs_dim)).astype(np.float32)
+    actions = np.tanh(rng.normal(size=(4000, spec.act_dim))).astype(np.float32)
+    agent = DPIG(cfg, "ours", task, states, actions, 10000, torch.device(device), 0)
+    for s in rng.normal(size=(5000, spec.obs_dim)).astype(np.float32):
+        agent.buffer.add(torch.as_tensor(s, device=device), torch.zeros(spec.act_dim, device=device))
+    return agent
+
+
+def gemm_shapes(agent: DPIG) -> list[tuple[int, int, int]]:
+    """(m, k, n) of every matrix product one update does (m x k times k x n)."""
+    n = agent.cfg["batch_size"]
+    shapes = []
+
+    def net(layers, rows, weight_grads, input_grad_first):
+        linears = [m for m in layers.modules() if isinstance(m, torch.nn.Linear)]
+        for i, lin in enumerate(linears):
+            fan_in, fan_out = lin.in_features, lin.out_features
+            shapes.append((rows, fan_in, fan_out))  # forward
+            if weight_grads:
+                shapes.append((fan_in, rows, fan_out))  # grad of the weight: x^T @ grad_out
+            if i > 0 or input_grad_first:
+                shapes.append((rows, fan_out, fan_in))  # grad of the input: grad_out @ W
+
+    net(agent.reward_net, 2 * n, True, False)  # Eq. (9) step over expert + learner rows
+    net(agent.screening_net, 2 * n, True, False)  # Eq. (10) step
+    net(agent.reward_net, n, False, True)  # policy step: R forward and grad w.r.t. the action
+    net(agent.screening_net, n, False, False)  # v(s_k), forward only
+    net(agent.policy.net, n, True, False)  # policy forward and backward
+    return shapes
+
+
+def time_it(fn, repeats: int, device: str) -> float:
+    for _ in range(3):
+        fn()
+    if device == "cuda":
+        torch.cuda.synchronize()
+    t0 = time.perf_counter()
+    for _ in range(repeats):
+        fn()
+    if device == "cuda":
+        torch.cuda.synchronize()
+    return (time.perf_counter() - t0) / repeats
+
+
+def floor_time(shapes, repeats: int, device: str) -> tuple[float, float]:
+    """Sum over the update's products of each product's own measured time; and the FLOPs."""
+    total, flops = 0.0, 0.0
+    for m, k, n in shapes:
+        a, b = torch.randn(m, k, device=device), torch.randn(k, n, device=device)
+        total += time_it(lambda: a @ b, repeats * 3, device)
+        flops += 2.0 * m * k * n
+    return total, flops
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--device", default="cpu")
+    parser.add_argument("--repeats", type=int, default=30)
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    print(f"device {args.device}, torch threads {args.threads}, torch {torch.__version__}")
+    print(f"{'widths':<22}{'GFLOP':>7}{'floor ms':>10}{'GFLOP/s':>9}{'fast ms':>9}{'plain ms':>10}"
+          f"{'util':>7}{'x plain':>9}{'updates/s':>11}")
+    headline = None
+    for preset, label in (("paper", "paper (RN/SSN 2x1000)"), ("laptop", "laptop (RN/SSN 2x256)")):
+        agent = make_agent(preset, "hopper", args.device)
+        floor, flops = floor_time(gemm_shapes(agent), args.repeats, args.device)
+        plain_agent = copy.deepcopy(agent)
+        fast = time_it(agent.update, args.repeats, args.device)
+        plain = time_it(lambda: plain_update(plain_agent), args.repeats, args.device)
+        print(f"{label:<22}{flops / 1e9:7.3f}{floor * 1e3:10.2f}{flops / floor / 1e9:9.1f}{fast * 1e3:9.2f}"
+              f"{plain * 1e3:10.2f}{floor / fast:7.2f}{plain / fast:9.2f}{1 / fast:11.1f}")
+        if preset == "paper":
+            headline = (floor / fast, plain / fast, 1 / fast)
+    print(f"\nheadline (paper widths): utilisation {headline[0]:.0%} of the FLOP floor, "
+          f"{headline[1]:.2f}x the plain Algorithm 1, {headline[2]:.1f} updates/s")
+
+
+if __name__ == "__main__":
+    main()
