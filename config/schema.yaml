@@ -112,3 +112,32 @@ properties:
       obs_norm: {enum: [none, expert]}
       checkpoint_every_iters: {$ref: "#/definitions/posint"}
       task_overrides: {type: object, additionalProperties: {type: object}}
+  mgail:
+    type: object
+    additionalProperties: false
+    required: [policy_hidden, model_hidden, disc_hidden, policy_lr, model_lr, disc_lr, init_log_std,
+               horizon, gamma, batch_size, buffer_size, steps_per_iter, iterations, model_updates,
+               disc_updates, policy_updates, disc_entropy, expert_subsample, obs_norm,
+               checkpoint_every_iters]
+    properties:
+      policy_hidden: {$ref: "#/definitions/widths", description: "stochastic policy (tanh), as the other methods' size"}
+      model_hidden: {$ref: "#/definitions/widths", description: "forward model (tanh, residual)"}
+      disc_hidden: {$ref: "#/definitions/widths"}
+      policy_lr: {$ref: "#/definitions/posnum"}
+      model_lr: {$ref: "#/definitions/posnum"}
+      disc_lr: {$ref: "#/definitions/posnum"}
+      init_log_std: {type: number}
+      horizon: {$ref: "#/definitions/posint", description: "imagined rollout length (MGAIL used about 10)"}
+      gamma: {type: number, exclusiveMinimum: 0, maximum: 1}
+      batch_size: {$ref: "#/definitions/posint"}
+      buffer_size: {$ref: "#/definitions/posint"}
+      steps_per_iter: {$ref: "#/definitions/posint", description: "real steps per iteration (whole episodes)"}
+      iterations: {$ref: "#/definitions/posint"}
+      model_updates: {$ref: "#/definitions/posint"}
+      disc_updates: {$ref: "#/definitions/posint"}
+      policy_updates: {$ref: "#/definitions/posint"}
+      disc_entropy: {type: number, minimum: 0}
+      expert_subsample: {$ref: "#/definitions/posint"}
+      obs_norm: {enum: [none, expert]}
+      checkpoint_every_iters: {$ref: "#/definitions/posint"}
+      task_overrides: {type: object, additionalProperties: {type: object}}

@@ -31,9 +31,10 @@ def run_path(task, ds, algo, seed):
 
 
 def grid(algos, tasks=None):
-    """log.csv of every (task, ds, algo, seed) of the preset, for the given methods."""
+    """log.csv of every (task, ds, algo, seed) of the preset, for the given methods; MGAIL runs on
+    Hopper only, as in the paper (Figure 2)."""
     return [run_path(t, ds, a, s) for t in (tasks or P["tasks"]) for ds in P["ds"][t]
-            for a in algos for s in P["seeds"]]
+            for a in algos for s in P["seeds"] if a != "mgail" or t == "hopper"]
 
 
 def output_folder(wildcards, output):

@@ -58,7 +58,7 @@ def test_smoke_dag_runs_end_to_end(repo_copy):
     assert "Nothing to be done" in again.stdout + again.stderr
 
 
-@pytest.mark.parametrize("preset, runs", [("laptop", 2 * 2 * 5 * 3), ("paper", 5 * 4 * 6 * 3 + 3 * 6 * 3)])
+@pytest.mark.parametrize("preset, runs", [("laptop", 2 * 2 * 5 * 3 + 2 * 3), ("paper", (5 * 4 + 3) * 5 * 3 + 4 * 3)])
 def test_dry_run_lists_the_grid(preset, runs):
     result = _snakemake(REPO, "-n", "--forceall", "all", "--config", f"preset={preset}")
     assert result.returncode == 0, result.stderr[-3000:]

@@ -12,7 +12,7 @@ ds:
   reacher: [4, 25]
   hopper: [4, 25]
 seeds: [0, 1, 2]
-algos: [ours, ours_nossf, ours_int, bc, gail]
+algos: [ours, ours_nossf, ours_int, bc, gail, mgail]
 common:
   eval_every: 2000
   eval_episodes: 5
@@ -67,3 +67,26 @@ gail:
   checkpoint_every_iters: 1
   task_overrides:
     reacher: {iterations: 60, expert_subsample: 1}
+mgail:
+  # Our settings (MGAIL's public code is TensorFlow with its own model architecture): horizon 10 as
+  # MGAIL, Adam for all three nets, the GAIL reward -log(1 - D) as the differentiable cost.
+  policy_hidden: [100, 100]
+  model_hidden: [256, 256]
+  disc_hidden: [100, 100]
+  policy_lr: 1.0e-4
+  model_lr: 1.0e-3
+  disc_lr: 1.0e-3
+  init_log_std: -1.0
+  horizon: 10
+  gamma: 0.99
+  batch_size: 64
+  buffer_size: 500000
+  steps_per_iter: 2000
+  iterations: 25
+  model_updates: 200
+  disc_updates: 20
+  policy_updates: 200
+  disc_entropy: 0.001
+  expert_subsample: 1
+  obs_norm: expert
+  checkpoint_every_iters: 1

@@ -70,3 +70,26 @@ gail:
   task_overrides:
     reacher: {iterations: 200, expert_subsample: 1}
     humanoid: {iterations: 1500}
+mgail:
+  # Our settings (MGAIL's public code is TensorFlow with its own model architecture): horizon 10 as
+  # MGAIL, Adam for all three nets, the GAIL reward -log(1 - D) as the differentiable cost.
+  policy_hidden: [100, 100]
+  model_hidden: [256, 256]
+  disc_hidden: [100, 100]
+  policy_lr: 1.0e-4
+  model_lr: 1.0e-3
+  disc_lr: 1.0e-3
+  init_log_std: -1.0
+  horizon: 10
+  gamma: 0.99
+  batch_size: 64
+  buffer_size: 500000
+  steps_per_iter: 5000
+  iterations: 200
+  model_updates: 500
+  disc_updates: 50
+  policy_updates: 500
+  disc_entropy: 0.001
+  expert_subsample: 1
+  obs_norm: expert
+  checkpoint_every_iters: 1

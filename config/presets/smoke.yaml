@@ -8,11 +8,12 @@ experts:
   settings: {n_steps: 256, batch_size: 64, n_critic_updates: 2, total_timesteps: 2048,
              chunk_timesteps: 1024, net_arch: [16, 16]}
   episodes: 3
-tasks: [reacher]
+tasks: [reacher, hopper]
 ds:
   reacher: [4]
+  hopper: [4]
 seeds: [0]
-algos: [ours, ours_nossf, ours_int, bc, gail]
+algos: [ours, ours_nossf, ours_int, bc, gail, mgail]
 common:
   eval_every: 100
   eval_episodes: 2
@@ -65,3 +66,26 @@ gail:
   checkpoint_every_iters: 1
   task_overrides:
     reacher: {expert_subsample: 1}
+mgail:
+  # Our settings (MGAIL's public code is TensorFlow with its own model architecture): horizon 10 as
+  # MGAIL, Adam for all three nets, the GAIL reward -log(1 - D) as the differentiable cost.
+  policy_hidden: [100, 100]
+  model_hidden: [16, 16]
+  disc_hidden: [100, 100]
+  policy_lr: 1.0e-4
+  model_lr: 1.0e-3
+  disc_lr: 1.0e-3
+  init_log_std: -1.0
+  horizon: 3
+  gamma: 0.99
+  batch_size: 64
+  buffer_size: 500000
+  steps_per_iter: 100
+  iterations: 2
+  model_updates: 5
+  disc_updates: 2
+  policy_updates: 5
+  disc_entropy: 0.001
+  expert_subsample: 1
+  obs_norm: expert
+  checkpoint_every_iters: 1

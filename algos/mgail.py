@@ -1,0 +1,221 @@
+"""MGAIL (Baram et al. 2017): model-based adversarial imitation, for the paper's Figure 2 on Hopper.
+
+A forward model s' = f(s, a) (residual: f(s, a) = s + g(s, a), trained by mean squared error on the
+learner's own transitions) makes the discriminator's judgement differentiable along a short imagined
+rollout. The stochastic policy, reparameterised as a = mu(s) + sigma * noise, is trained end to end:
+from real states of the replay buffer it rolls ``horizon`` steps through the model and ascends the
+discounted sum of the GAIL reward -log(1 - D(s_t, a_t)), back-propagated through f and D into the
+policy only. The discriminator D(s, a) (probability of "expert") is trained as GAIL's is.
+
+Each iteration collects at least ``steps_per_iter`` real steps (whole episodes, so that a resumed run
+restarts from a seeded reset), then takes ``model_updates``, ``disc_updates`` and ``policy_updates``
+minibatch steps in that order. Imagined rollouts ignore terminations (short horizon); all inputs are
+standardised by the expert data's statistics. Every real step counts as an interaction.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from algos.common import RunLog, TrainingClock, evaluate, prr, rng_state, set_rng_state
+from algos.datasets import Dataset
+from algos.gail import Discriminator, discriminator_loss
+from algos.tasks import get_task, make_env
+
+EXTRA_COLUMNS = ("iteration", "model_loss", "disc_loss", "policy_objective", "policy_std")
+
+
+def _tanh_mlp(in_dim: int, hidden: list[int], out_dim: int) -> nn.Sequential:
+    layers, width = [], in_dim
+    for h in hidden:
+        layers += [nn.Linear(width, h), nn.Tanh()]
+        width = h
+    return nn.Sequential(*layers, nn.Linear(width, out_dim))
+
+
+class GaussianPolicy(nn.Module):
+    """a = center + scale * tanh(net(s)) + exp(log_std) * noise: (B, obs_dim) -> (B, act_dim)."""
+
+    def __init__(self, obs_dim: int, act_dim: int, hidden: list[int], low, high, init_log_std: float):
+        super().__init__()
+        self.net = _tanh_mlp(obs_dim, hidden, act_dim)
+        self.log_std = nn.Parameter(torch.full((act_dim,), float(init_log_std)))
+        low_t, high_t = torch.as_tensor(low, dtype=torch.float32), torch.as_tensor(high, dtype=torch.float32)
+        self.register_buffer("act_center", (high_t + low_t) / 2)
+        self.register_buffer("act_scale", (high_t - low_t) / 2)
+
+    def mean(self, states: torch.Tensor) -> torch.Tensor:
+        return self.act_center + self.act_scale * torch.tanh(self.net(states))
+
+    def forward(self, states: torch.Tensor, noise: torch.Tensor) -> torch.Tensor:
+        return self.mean(states) + self.log_std.exp() * noise
+
+
+class ForwardModel(nn.Module):
+    """Residual dynamics on standardised states: f(s, a) = s + g(s, a)."""
+
+    def __init__(self, obs_dim: int, act_dim: int, hidden: list[int]):
+        super().__init__()
+        self.net = _tanh_mlp(obs_dim + act_dim, hidden, obs_dim)
+
+    def forward(self, states: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+        return states + self.net(torch.cat([states, actions], -1))
+
+
+class MeanAction(nn.Module):
+    """The policy's mean action for raw observations (deterministic evaluation)."""
+
+    def __init__(self, policy: GaussianPolicy, mean: np.ndarray, std: np.ndarray):
+        super().__init__()
+        self.policy = policy
+        self.register_buffer("obs_mean", torch.as_tensor(mean, dtype=torch.float32))
+        self.register_buffer("obs_std", torch.as_tensor(std, dtype=torch.float32))
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.policy.mean((obs - self.obs_mean) / self.obs_std)
+
+
+def imagined_return(policy: GaussianPolicy, model: ForwardModel, disc: Discriminator, s0: torch.Tensor,
+                    noise: torch.Tensor, gamma: float) -> torch.Tensor:
+    """Mean over s0 of sum_t gamma^t * -log(1 - D(s_t, a_t)) along a rollout through ``model``.
+
+    :param s0: start states (B, obs_dim). :param noise: the policy's noise, (horizon, B, act_dim).
+    """
+    total, s = torch.zeros(len(s0), dtype=s0.dtype), s0
+    for t in range(len(noise)):
+        a = policy(s, noise[t])
+        total = total + gamma**t * F.softplus(disc(s, a))  # -log(1 - sigmoid(logit))
+        s = model(s, a)
+    return total.mean()
+
+
+def policy_step(policy, model, disc, optimizer, s0, noise, gamma) -> float:
+    """Ascend the imagined return in the policy's parameters only (D and f get no gradient)."""
+    objective = imagined_return(policy, model, disc, s0, noise, gamma)
+    params = list(policy.parameters())
+    for p, g in zip(params, torch.autograd.grad(-objective, params)):
+        p.grad = g
+    optimizer.step()
+    return float(objective.detach())
+
+
+def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None:
+    m, task, seed = cfg["mgail"], cfg["task"], cfg["seed"]
+    spec = get_task(task)
+    env = make_env(task)
+    low, high = env.action_space.low, env.action_space.high
+    all_states, _ = dataset.states_actions()
+    mean = all_states.mean(0)
+    std = np.maximum(all_states.std(0), 1e-6) if m["obs_norm"] == "expert" else np.ones(spec.obs_dim)
+    mean = mean if m["obs_norm"] == "expert" else np.zeros(spec.obs_dim)
+    norm = lambda x: torch.as_tensor((x - mean) / std, dtype=torch.float32)  # noqa: E731
+    s_e = torch.cat([norm(t.obs[:-1][::m["expert_subsample"]]) for t in dataset.trajectories])
+    a_e = torch.cat([torch.as_tensor(t.acts[::m["expert_subsample"]]) for t in dataset.trajectories])
+    torch.manual_seed(seed)
+    generator = torch.Generator().manual_seed(seed)
+    np_rng = np.random.default_rng(seed)
+    policy = GaussianPolicy(spec.obs_dim, spec.act_dim, m["policy_hidden"], low, high, m["init_log_std"])
+    model = ForwardModel(spec.obs_dim, spec.act_dim, m["model_hidden"])
+    disc = Discriminator(spec.obs_dim, spec.act_dim, m["disc_hidden"])
+    opts = {"policy": torch.optim.Adam(policy.parameters(), lr=m["policy_lr"]),
+            "model": torch.optim.Adam(model.parameters(), lr=m["model_lr"]),
+            "disc": torch.optim.Adam(disc.parameters(), lr=m["disc_lr"])}
+    buffer = {k: torch.zeros(m["buffer_size"], d) for k, d in
+              (("s", spec.obs_dim), ("a", spec.act_dim), ("s2", spec.obs_dim))}
+    fill = {"size": 0, "next": 0}
+    counters = {"interactions": 0, "episodes": 0, "iteration": 0, "updates": 0}
+    stats = {"model_loss": float("nan"), "disc_loss": float("nan"), "policy_objective": float("nan")}
+    log, clock = RunLog(run_dir, EXTRA_COLUMNS), TrainingClock()
+    ckpt_path = run_dir / "checkpoint.pt"
+    nets = {"policy": policy, "model": model, "disc": disc}
+    if ckpt_path.exists():
+        ckpt = torch.load(ckpt_path, weights_only=False)
+        for name, net in nets.items():
+            net.load_state_dict(ckpt[name])
+            opts[name].load_state_dict(ckpt[f"{name}_opt"])
+        for k in buffer:
+            buffer[k][:ckpt["fill"]["size"]] = ckpt["buffer"][k]
+        fill, counters, stats = ckpt["fill"], ckpt["counters"], ckpt["stats"]
+        log, clock = RunLog(run_dir, EXTRA_COLUMNS, ckpt["rows"]), TrainingClock(*ckpt["clock"])
+        set_rng_state(ckpt["rng"], np_rng, generator)
+    tag = f"mgail {task} ds{cfg['ds']} seed{seed}"
+    acting = MeanAction(policy, mean, std)  # raw obs -> mean action: evaluation and the saved policy
+
+    def log_row() -> None:
+        clock.pause()
+        returns = evaluate(task, acting, cfg["eval_episodes"], cfg["eval_seed"], torch.device("cpu"))
+        cpu_s, wall_s = clock.read()
+        ret = float(np.mean(returns))
+        log.append({**{k: counters[k] for k in ("interactions", "episodes", "updates")},
+                    "cpu_time_s": round(cpu_s, 3), "wall_time_s": round(wall_s, 3), "return_mean": ret,
+                    "return_std": float(np.std(returns)), "prr": prr(ret, performance),
+                    "iteration": counters["iteration"], "policy_std": float(policy.log_std.detach().exp().mean()),
+                    **stats}, tag, counters["interactions"] / max(wall_s, 1e-9), "steps/s")
+        clock.resume()
+
+    def sample(n: int) -> torch.Tensor:
+        return torch.randint(fill["size"], (n,), generator=generator)
+
+    if not log.rows:
+        log_row()
+    n = m["batch_size"]
+    while counters["iteration"] < m["iterations"]:
+        collected = 0
+        while collected < m["steps_per_iter"]:  # whole episodes of the stochastic policy
+            obs, _ = env.reset(seed=seed * 1_000_000 + counters["episodes"])
+            done = False
+            while not done:
+                s = norm(obs)
+                with torch.no_grad():
+                    a = policy(s[None], torch.randn(1, spec.act_dim, generator=generator))[0]
+                a_env = np.clip(a.numpy(), low, high)
+                obs, _, terminated, truncated, _ = env.step(a_env)
+                done = terminated or truncated
+                i = fill["next"]
+                buffer["s"][i], buffer["a"][i], buffer["s2"][i] = s, torch.as_tensor(a_env), norm(obs)
+                fill["next"], fill["size"] = (i + 1) % m["buffer_size"], min(fill["size"] + 1, m["buffer_size"])
+                collected += 1
+                counters["interactions"] += 1
+            counters["episodes"] += 1
+        for _ in range(m["model_updates"]):  # forward model on the learner's own transitions
+            i = sample(n)
+            loss = F.mse_loss(model(buffer["s"][i], buffer["a"][i]), buffer["s2"][i])
+            opts["model"].zero_grad(set_to_none=True)
+            loss.backward()
+            opts["model"].step()
+        stats["model_loss"] = float(loss.detach())
+        for _ in range(m["disc_updates"]):  # D: expert pairs against the learner's pairs
+            i, j = sample(n), torch.randint(len(s_e), (n,), generator=generator)
+            loss, _ = discriminator_loss(disc, (s_e[j], a_e[j]), (buffer["s"][i], buffer["a"][i]),
+                                         m["disc_entropy"])
+            opts["disc"].zero_grad(set_to_none=True)
+            loss.backward()
+            opts["disc"].step()
+        stats["disc_loss"] = float(loss.detach())
+        for _ in range(m["policy_updates"]):  # end to end through f and D, from real states
+            noise = torch.randn(m["horizon"], n, spec.act_dim, generator=generator)
+            stats["policy_objective"] = policy_step(policy, model, disc, opts["policy"],
+                                                    buffer["s"][sample(n)], noise, m["gamma"])
+        counters["updates"] += m["policy_updates"]
+        counters["iteration"] += 1
+        if counters["interactions"] // cfg["eval_every"] != (counters["interactions"] - collected) // cfg["eval_every"] \
+                or counters["iteration"] == m["iterations"]:
+            log_row()
+        if counters["iteration"] % m["checkpoint_every_iters"] == 0:
+            clock.pause()
+            torch.save({**{k: v.state_dict() for k, v in nets.items()},
+                        **{f"{k}_opt": v.state_dict() for k, v in opts.items()},
+                        "buffer": {k: v[:fill["size"]].clone() for k, v in buffer.items()}, "fill": dict(fill),
+                        "counters": dict(counters), "stats": dict(stats), "rows": log.rows,
+                        "clock": (clock.cpu_s, clock.wall_s), "rng": rng_state(np_rng, generator)}, ckpt_path)
+            clock.resume()
+    env.close()
+    torch.save({"policy": acting.state_dict(), "net": policy.state_dict(), "obs_mean": mean, "obs_std": std},
+               run_dir / "policy.pt")
+    log.finish()
+    ckpt_path.unlink(missing_ok=True)
