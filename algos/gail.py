@@ -14,6 +14,11 @@ from pathlib import Path
 import numpy as np
 import torch
 import torch.nn.functional as F
+from sb3_contrib import TRPO
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.logger import Logger
+from stable_baselines3.common.vec_env import VecEnvWrapper
 from torch import nn
 
 from algos.common import RunLog, TrainingClock, prr
@@ -36,14 +41,26 @@ class Discriminator(nn.Module):
             width = h
         self.net = nn.Sequential(*layers, nn.Linear(width, 1))
 
+        self.version = 0  # bumped after every training step, so that copies of the weights can refresh
+
     def forward(self, states: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
         return self.net(torch.cat([states, actions], -1)).squeeze(-1)
 
-    @torch.no_grad()
-    def reward(self, states: np.ndarray, actions: np.ndarray) -> np.ndarray:
-        """-log(1 - D(s, a)) for (n, obs_dim) normalised states and (n, act_dim) executed actions."""
-        logit = self(torch.as_tensor(states, dtype=torch.float32), torch.as_tensor(actions, dtype=torch.float32))
-        return F.softplus(logit).numpy()
+    def numpy_weights(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        return [(m.weight.detach().numpy().T.copy(), m.bias.detach().numpy().copy())
+                for m in self.net if isinstance(m, nn.Linear)]
+
+
+def numpy_reward(weights: list[tuple[np.ndarray, np.ndarray]], states: np.ndarray,
+                 actions: np.ndarray) -> np.ndarray:
+    """-log(1 - D(s, a)) = softplus(logit) for (n, obs_dim) normalised states and (n, act_dim) actions,
+    evaluated in NumPy (one environment step at a time, torch's per-call overhead dominates)."""
+    x = np.concatenate([states, actions], -1).astype(np.float32)
+    for i, (w, b) in enumerate(weights):
+        x = x @ w + b
+        if i < len(weights) - 1:
+            x = np.tanh(x)
+    return np.logaddexp(0.0, x[:, 0])
 
 
 def discriminator_loss(disc: Discriminator, expert: tuple[torch.Tensor, torch.Tensor],
@@ -59,43 +76,79 @@ def discriminator_loss(disc: Discriminator, expert: tuple[torch.Tensor, torch.Te
     return bce - entropy_coef * entropy, stats
 
 
-def make_reward_wrapper():
-    """The VecEnv wrapper class (SB3 is imported here, not at module import)."""
-    from stable_baselines3.common.vec_env import VecEnvWrapper
+class DiscriminatorReward(VecEnvWrapper):
+    """Standardise observations by fixed (mean, std) and reward -log(1 - D(s_t, a_t)).
 
-    class DiscriminatorReward(VecEnvWrapper):
-        """Standardise observations by fixed (mean, std) and reward -log(1 - D(s_t, a_t)).
+    The task's reward of each step goes to ``info["true_reward"]``.
+    """
 
-        The task's reward of each step goes to ``info["true_reward"]``.
-        """
+    def __init__(self, venv, disc: Discriminator, mean: np.ndarray, std: np.ndarray):
+        super().__init__(venv)
+        self.disc, self.mean, self.std = disc, mean, std
+        self._obs = self._actions = self._weights = self._version = None
 
-        def __init__(self, venv, disc: Discriminator, mean: np.ndarray, std: np.ndarray):
-            super().__init__(venv)
-            self.disc, self.mean, self.std = disc, mean, std
-            self._obs = self._actions = None
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
+        return ((obs - self.mean) / self.std).astype(np.float32)
 
-        def normalize(self, obs: np.ndarray) -> np.ndarray:
-            return ((obs - self.mean) / self.std).astype(np.float32)
+    def reset(self):
+        self._obs = self.normalize(self.venv.reset())
+        return self._obs
 
-        def reset(self):
-            self._obs = self.normalize(self.venv.reset())
-            return self._obs
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = actions
+        self.venv.step_async(actions)
 
-        def step_async(self, actions: np.ndarray) -> None:
-            self._actions = actions
-            self.venv.step_async(actions)
+    def step_wait(self):
+        obs, true_reward, dones, infos = self.venv.step_wait()
+        if self._version != self.disc.version:
+            self._weights, self._version = self.disc.numpy_weights(), self.disc.version
+        reward = numpy_reward(self._weights, self._obs, self._actions)
+        for i, info in enumerate(infos):
+            info["true_reward"] = float(true_reward[i])
+            if "terminal_observation" in info:
+                info["terminal_observation"] = self.normalize(info["terminal_observation"])
+        self._obs = self.normalize(obs)
+        return self._obs, reward, dones, infos
 
-        def step_wait(self):
-            obs, true_reward, dones, infos = self.venv.step_wait()
-            reward = self.disc.reward(self._obs, self._actions)
-            for i, info in enumerate(infos):
-                info["true_reward"] = float(true_reward[i])
-                if "terminal_observation" in info:
-                    info["terminal_observation"] = self.normalize(info["terminal_observation"])
-            self._obs = self.normalize(obs)
-            return self._obs, reward, dones, infos
 
-    return DiscriminatorReward
+class TrainDiscriminator(BaseCallback):
+    """After each rollout, ``steps`` full-batch Adam steps of D on the rollout against the expert.
+
+    :param expert: normalised expert states (n, obs_dim) and actions (n, act_dim).
+    """
+
+    def __init__(self, disc: Discriminator, optimizer, expert: tuple[torch.Tensor, torch.Tensor],
+                 steps: int, entropy_coef: float):
+        super().__init__()
+        self.disc, self.optimizer, self.expert = disc, optimizer, expert
+        self.steps, self.entropy_coef = steps, entropy_coef
+        self.episodes, self.stats = 0, {}
+
+    def _on_step(self) -> bool:
+        self.episodes += int(np.sum(self.locals["dones"]))
+        return True
+
+    def _on_rollout_end(self) -> None:
+        buf, space = self.model.rollout_buffer, self.model.action_space
+        obs = torch.as_tensor(buf.observations.reshape(len(buf.observations) * buf.n_envs, -1))
+        acts = np.clip(buf.actions.reshape(len(obs), -1), space.low, space.high)  # what the env executed
+        gen = (obs.float(), torch.as_tensor(acts, dtype=torch.float32))
+        for _ in range(self.steps):
+            loss, stats = discriminator_loss(self.disc, self.expert, gen, self.entropy_coef)
+            self.optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            self.optimizer.step()
+            self.disc.version += 1
+        self.stats = {**stats, "disc_loss": float(loss.detach()), "gen_reward_mean": float(buf.rewards.mean())}
+
+
+def make_generator(g: dict, venv, seed: int) -> TRPO:
+    """sb3-contrib TRPO with the ``gail`` section's settings and a (pi, vf) = policy_hidden tanh net."""
+    return TRPO("MlpPolicy", venv, n_steps=g["steps_per_iter"], batch_size=g["critic_batch_size"],
+                gamma=g["gamma"], gae_lambda=g["gae_lambda"], cg_max_steps=g["cg_max_steps"],
+                cg_damping=g["cg_damping"], n_critic_updates=g["n_critic_updates"],
+                learning_rate=g["critic_lr"], target_kl=g["max_kl"], seed=seed, device="cpu",
+                policy_kwargs={"net_arch": {"pi": g["policy_hidden"], "vf": g["policy_hidden"]}})
 
 
 def _expert_pairs(dataset: Dataset, subsample: int) -> tuple[np.ndarray, np.ndarray]:
@@ -106,11 +159,6 @@ def _expert_pairs(dataset: Dataset, subsample: int) -> tuple[np.ndarray, np.ndar
 
 
 def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None:
-    from sb3_contrib import TRPO
-    from stable_baselines3.common.callbacks import BaseCallback
-    from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.logger import Logger
-
     g, task, seed = cfg["gail"], cfg["task"], cfg["seed"]
     spec = get_task(task)
     all_states, _ = dataset.states_actions()
@@ -123,71 +171,43 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     torch.manual_seed(seed)
     disc = Discriminator(spec.obs_dim, spec.act_dim, g["disc_hidden"])
     disc_opt = torch.optim.Adam(disc.parameters(), lr=g["disc_lr"])
+    callback = TrainDiscriminator(disc, disc_opt, expert, g["disc_steps"], g["disc_entropy"])
     ckpt_model, ckpt_state = run_dir / "checkpoint_trpo.zip", run_dir / "checkpoint.pt"
-    counters = {"iteration": 0, "episodes": 0}
+    iteration = 0
     log, clock = RunLog(run_dir, EXTRA_COLUMNS), TrainingClock()
     if ckpt_state.exists():
         state = torch.load(ckpt_state, weights_only=False)
         disc.load_state_dict(state["disc"])
         disc_opt.load_state_dict(state["disc_opt"])
-        counters, log = state["counters"], RunLog(run_dir, EXTRA_COLUMNS, state["rows"])
-        clock = TrainingClock(*state["clock"])
+        iteration, callback.episodes, callback.stats = state["iteration"], state["episodes"], state["stats"]
+        log, clock = RunLog(run_dir, EXTRA_COLUMNS, state["rows"]), TrainingClock(*state["clock"])
         torch.set_rng_state(state["torch_rng"])
         np.random.set_state(state["np_rng"])
     # A resumed run restarts its environment from a reset seeded by the iteration it resumes at.
-    venv = make_reward_wrapper()(
-        make_vec_env(spec.env_id, n_envs=1, seed=seed * 1_000_000 + counters["iteration"]), disc, mean, std)
+    venv = DiscriminatorReward(make_vec_env(spec.env_id, n_envs=1, seed=seed * 1_000_000 + iteration),
+                               disc, mean, std)
     if ckpt_state.exists():
         model = TRPO.load(ckpt_model, env=venv, device="cpu")
-        print(f"[gail {task}] resuming at iteration {counters['iteration']}")
+        print(f"[gail {task}] resuming at iteration {iteration}")
     else:
-        model = TRPO("MlpPolicy", venv, n_steps=g["steps_per_iter"], batch_size=g["critic_batch_size"],
-                     gamma=g["gamma"], gae_lambda=g["gae_lambda"], cg_max_steps=g["cg_max_steps"],
-                     cg_damping=g["cg_damping"], n_critic_updates=g["n_critic_updates"],
-                     learning_rate=g["critic_lr"], target_kl=g["max_kl"], seed=seed, device="cpu",
-                     policy_kwargs={"net_arch": {"pi": g["policy_hidden"], "vf": g["policy_hidden"]}})
+        model = make_generator(g, venv, seed)
     model.set_logger(Logger(folder=None, output_formats=[]))
     tag = f"gail {task} ds{cfg['ds']} seed{seed}"
-    iteration_stats: dict = {}
 
-    class TrainDiscriminator(BaseCallback):
-        """After each rollout: count episodes, then train D on the rollout against the expert pairs."""
-
-        def _on_step(self) -> bool:
-            counters["episodes"] += int(np.sum(self.locals["dones"]))
-            return True
-
-        def _on_rollout_end(self) -> None:
-            buf = self.model.rollout_buffer
-            obs = torch.as_tensor(buf.observations.reshape(-1, spec.obs_dim), dtype=torch.float32)
-            space = self.model.action_space
-            acts = torch.as_tensor(np.clip(buf.actions.reshape(-1, spec.act_dim), space.low, space.high),
-                                   dtype=torch.float32)
-            for _ in range(g["disc_steps"]):
-                loss, stats = discriminator_loss(disc, expert, (obs, acts), g["disc_entropy"])
-                disc_opt.zero_grad(set_to_none=True)
-                loss.backward()
-                disc_opt.step()
-            iteration_stats.update(stats, disc_loss=float(loss.detach()), gen_reward_mean=float(buf.rewards.mean()))
+    def act(obs: np.ndarray) -> np.ndarray:
+        action, _ = model.policy.predict(((obs - mean) / std).astype(np.float32), deterministic=True)
+        return np.clip(action, model.action_space.low, model.action_space.high)
 
     def log_row() -> None:
         clock.pause()
-        policy = model.policy
-
-        def act(obs):
-            action, _ = policy.predict(((obs - mean) / std).astype(np.float32), deterministic=True)
-            return np.clip(action, model.action_space.low, model.action_space.high)
-
         returns = rollout_returns(task, act, cfg["eval_episodes"], cfg["eval_seed"])
         cpu_s, wall_s = clock.read()
-        ret = float(np.mean(returns))
-        infos = list(model.ep_info_buffer or [])
-        log.append({"interactions": model.num_timesteps, "episodes": counters["episodes"],
-                    "updates": counters["iteration"], "cpu_time_s": round(cpu_s, 3),
-                    "wall_time_s": round(wall_s, 3), "return_mean": ret, "return_std": float(np.std(returns)),
-                    "prr": prr(ret, performance), "iteration": counters["iteration"],
+        ret, infos = float(np.mean(returns)), list(model.ep_info_buffer or [])
+        log.append({"interactions": model.num_timesteps, "episodes": callback.episodes, "updates": iteration,
+                    "cpu_time_s": round(cpu_s, 3), "wall_time_s": round(wall_s, 3), "return_mean": ret,
+                    "return_std": float(np.std(returns)), "prr": prr(ret, performance), "iteration": iteration,
                     "true_ep_return": float(np.mean([e["r"] for e in infos])) if infos else float("nan"),
-                    **{k: iteration_stats.get(k, float("nan")) for k in
+                    **{k: callback.stats.get(k, float("nan")) for k in
                        ("disc_loss", "disc_expert_acc", "disc_gen_acc", "gen_reward_mean")}},
                    tag, model.num_timesteps / max(wall_s, 1e-9), "steps/s")
         clock.resume()
@@ -195,22 +215,22 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     def checkpoint() -> None:
         clock.pause()
         model.save(ckpt_model)
-        torch.save({"disc": disc.state_dict(), "disc_opt": disc_opt.state_dict(), "counters": dict(counters),
-                    "rows": log.rows, "clock": (clock.cpu_s, clock.wall_s), "torch_rng": torch.get_rng_state(),
+        torch.save({"disc": disc.state_dict(), "disc_opt": disc_opt.state_dict(), "iteration": iteration,
+                    "episodes": callback.episodes, "stats": callback.stats, "rows": log.rows,
+                    "clock": (clock.cpu_s, clock.wall_s), "torch_rng": torch.get_rng_state(),
                     "np_rng": np.random.get_state()}, ckpt_state)
         clock.resume()
 
     if not log.rows:
         log_row()
-    callback = TrainDiscriminator()
-    while counters["iteration"] < g["iterations"]:
+    while iteration < g["iterations"]:
         before = model.num_timesteps
-        model.learn(g["steps_per_iter"], reset_num_timesteps=False, callback=callback)
-        counters["iteration"] += 1
-        last = counters["iteration"] == g["iterations"]
+        model.learn(g["steps_per_iter"], reset_num_timesteps=False, callback=callback)  # one iteration
+        iteration += 1
+        last = iteration == g["iterations"]
         if before // cfg["eval_every"] != model.num_timesteps // cfg["eval_every"] or last:
             log_row()
-        if counters["iteration"] % g["checkpoint_every_iters"] == 0 and not last:
+        if iteration % g["checkpoint_every_iters"] == 0 and not last:
             checkpoint()
     torch.save({"policy": model.policy.state_dict(), "obs_mean": mean, "obs_std": std,
                 "hidden": g["policy_hidden"]}, run_dir / "policy.pt")

@@ -7,7 +7,7 @@ import torch
 import torch.nn.functional as F
 
 from algos.common import TIMING_COLUMNS
-from algos.gail import Discriminator, discriminator_loss, make_reward_wrapper
+from algos.gail import Discriminator, DiscriminatorReward, discriminator_loss
 from algos.run import run
 
 GAIL_SMOKE = ["gail.iterations=3", "gail.steps_per_iter=256", "common.eval_every=256"]
@@ -27,7 +27,7 @@ def test_generator_reward_is_minus_log_one_minus_d_and_true_reward_is_kept():
     torch.manual_seed(0)
     disc = Discriminator(10, 2, [16, 16])
     mean, std = np.linspace(-1, 1, 10), np.linspace(0.5, 2, 10)
-    wrapped, raw = make_reward_wrapper()(_vec(3), disc, mean, std), _vec(3)
+    wrapped, raw = DiscriminatorReward(_vec(3), disc, mean, std), _vec(3)
     obs, raw_obs = wrapped.reset(), raw.reset()
     np.testing.assert_allclose(obs, (raw_obs - mean) / std, rtol=1e-6)
     rng = np.random.default_rng(0)
