@@ -62,6 +62,9 @@ def _save(fig, out_stem: Path) -> None:
 
 
 def _curve_panel(ax, runs: pd.DataFrame, algos: list[str]) -> None:
+    import matplotlib
+    import matplotlib.ticker
+
     for algo in algos:
         sub = runs[runs.algo == algo]
         if sub.empty:
@@ -77,6 +80,7 @@ def _curve_panel(ax, runs: pd.DataFrame, algos: list[str]) -> None:
         ax.fill_between(stats.index, stats["min"], stats["max"], color=COLORS[algo], alpha=0.2)
     ax.axhline(1.0, color="black", lw=0.5)
     ax.set_xscale("log")
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
 
 
 def curve_figure(preset: str, out_stem: Path, algos: list[str], tasks: list[str] | None = None,

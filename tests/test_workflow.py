@@ -35,16 +35,17 @@ def test_smoke_dag_runs_end_to_end(repo_copy):
     result = _snakemake(repo_copy, "--cores", "2", "all", "--config", "preset=smoke")
     assert result.returncode == 0, result.stderr[-3000:]
     out = repo_copy / "results" / "smoke"
-    for name in ("figures/figure1.png", "figures/figure1.pdf", "table1.csv", "table2.csv",
+    for name in ("figures/figure1.png", "figures/figure1.pdf", "figures/figure2.png", "table1.csv", "table2.csv",
                  "interactions.csv", "paper_tables.md"):
         assert (out / name).stat().st_size > 0, name
     table2 = pd.read_csv(out / "table2.csv")
-    assert table2["task"].tolist() == ["Reacher-v5"]
+    assert table2["task"].tolist() == ["Reacher-v5", "Hopper-v5"]
     table1 = pd.read_csv(out / "table1.csv")
-    assert table1[["task", "ds"]].values.tolist() == [["reacher", 4]]
+    assert table1[["task", "ds"]].values.tolist() == [["reacher", 4], ["hopper", 4]]
     assert table1["ratio"].iloc[0] > 0 and table1["paper_ratio"].iloc[0] == 28.95
     interactions = pd.read_csv(out / "interactions.csv")
-    assert set(interactions["algo"]) == {"ours", "ours_nossf", "ours_int", "gail"}
+    assert set(interactions["algo"]) == {"ours", "ours_nossf", "ours_int", "gail", "mgail"}
+    assert set(interactions[interactions.algo == "mgail"].task) == {"hopper"}
     text = (out / "paper_tables.md").read_text()
     for heading in ("## Provenance", "## Table 2", "## Table 1", "## Beyond the paper"):
         assert heading in text
