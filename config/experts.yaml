@@ -29,7 +29,11 @@ tasks:
     select_episodes: 0
   halfcheetah:
     target_kl: 0.04          # zoo
-  hopper: {}
+  hopper:
+    # 4 chunks (409,600 steps) instead of the zoo's 1M: with seed 0 the deterministic return peaked
+    # near 400k steps (3600) and fell to 2114 by 1M in our first run (its log:
+    # experts/hopper/training_log_first_1M_run.csv); the shorter budget saves the decline's CPU time.
+    total_timesteps: 409600
   walker2d: {}
   ant: {}
   humanoid:

@@ -17,4 +17,4 @@ select_seed: 50000
 target_kl: 0.01
 task: hopper
 threads: 1
-total_timesteps: 1000000
+total_timesteps: 409600
