@@ -11,7 +11,7 @@ import pytest
 from tests.conftest import REPO
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
-COPIED = ("Snakefile", "rules", "config", "profiles", "algos", "experts", "pyproject.toml")
+COPIED = ("Snakefile", "rules", "config", "profiles", "envs", "algos", "experts", "pyproject.toml")
 
 
 def _snakemake(cwd: Path, *args: str) -> subprocess.CompletedProcess:
