@@ -54,6 +54,6 @@ def test_bad_config_is_refused(args, message):
 
 
 def test_command_line_override_beats_task_override():
-    assert run_config("laptop", "ours", "hopper", 4, 0)["dpig"]["max_interactions"] == 50000
+    assert run_config("laptop", "ours", "hopper", 4, 0)["dpig"]["max_interactions"] == 30000
     cfg = run_config("laptop", "ours", "hopper", 4, 0, ["dpig.max_interactions=7", "dpig.lr=3e-4"])
     assert cfg["dpig"]["max_interactions"] == 7 and cfg["dpig"]["lr"] == 3e-4

@@ -5,7 +5,9 @@ deviations:
   - "leaky ReLU slope 0.01 (not given in the paper); biases initialised to zero, weights Xavier uniform"
   - "PyTorch RMSProp (mean square starts at 0, eps outside the root) instead of TensorFlow's"
   - "reward and screening nets 2x256 instead of 2x1000 (to fit a 2-core budget)"
-  - "training stops at max_interactions (Reacher 20k, Hopper 50k) instead of M = 2000 episodes"
+  - "Ours stops at max_interactions (Reacher 20k, Hopper 30k) instead of M = 2000 episodes"
+  - "GAIL: 5,000 pairs per TRPO iteration (not 50,000), 60 iterations (300k pairs), critic 5 epochs of batch 1000"
+  - "MGAIL: 25 iterations of 2,000 real steps (50k interactions)"
 experts_root: experts
 tasks: [reacher, hopper]
 ds:
@@ -35,7 +37,7 @@ dpig:
   max_interactions: 20000
   checkpoint_every: 10000
   task_overrides:
-    hopper: {max_interactions: 50000}
+    hopper: {max_interactions: 30000}
 bc:
   policy_hidden: [100, 100]
   leaky_slope: 0.01
@@ -50,7 +52,7 @@ gail:
   policy_hidden: [100, 100]
   disc_hidden: [100, 100]
   steps_per_iter: 5000
-  iterations: 100
+  iterations: 60
   max_kl: 0.01
   cg_damping: 0.1
   cg_max_steps: 10
@@ -66,7 +68,7 @@ gail:
   obs_norm: expert
   checkpoint_every_iters: 1
   task_overrides:
-    reacher: {iterations: 60, expert_subsample: 1}
+    reacher: {expert_subsample: 1}
 mgail:
   # Our settings (MGAIL's public code is TensorFlow with its own model architecture): horizon 10 as
   # MGAIL, Adam for all three nets, the GAIL reward -log(1 - D) as the differentiable cost.
