@@ -45,7 +45,8 @@ def load_runs(preset: str, algos: list[str] | None = None, tasks: list[str] | No
                         frame = pd.read_csv(path / "log.csv")
                         frames.append(frame.assign(task=task, ds=ds, algo=algo, seed=seed, run_dir=str(path)))
     if not frames:
-        raise FileNotFoundError(f"no finished runs under results/{preset}/")
+        return pd.DataFrame(columns=["interactions", "prr", "cpu_time_s", "task", "ds", "algo", "seed",
+                                     "run_dir"])
     return pd.concat(frames, ignore_index=True)
 
 
@@ -162,6 +163,10 @@ def table2(preset: str) -> pd.DataFrame:
     rows = []
     for task in cfg["tasks"]:
         spec, perf_dir = get_task(task), Path(cfg["experts_root"]) / task
+        if not (perf_dir / "performance.json").is_file():
+            rows.append({"task": spec.env_id, "paper_task": spec.paper_name, "random": "not trained",
+                         "expert": "not trained", "source": str(perf_dir / "performance.json")})
+            continue
         perf = read_performance(perf_dir)
         rows.append({"task": spec.env_id, "paper_task": spec.paper_name, "obs_dim": spec.obs_dim,
                      "paper_obs_dim": spec.paper_obs_dim, "act_dim": spec.act_dim,
@@ -199,6 +204,8 @@ def interactions_table(preset: str) -> pd.DataFrame:
     """Interactions each method needs to reach PRR 0.9 and 1.0 (median over seeds, 95% bootstrap CI)."""
     runs = load_runs(preset)
     rows = []
+    if runs.empty:
+        return pd.DataFrame(columns=["task", "ds", "algo", "n", "to_0.9", "to_1.0", "runs"])
     for (task, ds, algo), cell in runs[runs.algo != "bc"].groupby(["task", "ds", "algo"], sort=False):
         row = {"task": task, "ds": ds, "algo": algo, "n": cell.seed.nunique()}
         for level in (0.9, 1.0):
