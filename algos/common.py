@@ -34,6 +34,15 @@ def mlp(in_dim: int, hidden: Sequence[int], out_dim: int, leaky_slope: float) ->
     return nn.Sequential(*layers)
 
 
+def tanh_mlp(in_dim: int, hidden: Sequence[int], out_dim: int) -> nn.Sequential:
+    """tanh perceptron with PyTorch's default initialisation (the GAIL and MGAIL networks)."""
+    layers: list[nn.Module] = []
+    for width in hidden:
+        layers += [nn.Linear(in_dim, width), nn.Tanh()]
+        in_dim = width
+    return nn.Sequential(*layers, nn.Linear(in_dim, out_dim))
+
+
 class DeterministicPolicy(nn.Module):
     """The paper's DPN: obs (B, obs_dim) -> action (B, act_dim), tanh scaled to the action bounds.
 

@@ -21,7 +21,7 @@ from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.vec_env import VecEnvWrapper
 from torch import nn
 
-from algos.common import RunLog, TrainingClock, prr
+from algos.common import RunLog, TrainingClock, prr, tanh_mlp
 from algos.datasets import Dataset
 from algos.experts import rollout_returns
 from algos.tasks import get_task
@@ -35,11 +35,7 @@ class Discriminator(nn.Module):
 
     def __init__(self, obs_dim: int, act_dim: int, hidden: list[int]):
         super().__init__()
-        layers, width = [], obs_dim + act_dim
-        for h in hidden:
-            layers += [nn.Linear(width, h), nn.Tanh()]
-            width = h
-        self.net = nn.Sequential(*layers, nn.Linear(width, 1))
+        self.net = tanh_mlp(obs_dim + act_dim, hidden, 1)
 
         self.version = 0  # bumped after every training step, so that copies of the weights can refresh
 

@@ -22,7 +22,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from algos.common import RunLog, TrainingClock, evaluate, prr, rng_state, set_rng_state
+from algos.common import RunLog, TrainingClock, evaluate, prr, rng_state, set_rng_state, tanh_mlp
 from algos.datasets import Dataset
 from algos.gail import Discriminator, discriminator_loss
 from algos.tasks import get_task, make_env
@@ -30,20 +30,12 @@ from algos.tasks import get_task, make_env
 EXTRA_COLUMNS = ("iteration", "model_loss", "disc_loss", "policy_objective", "policy_std")
 
 
-def _tanh_mlp(in_dim: int, hidden: list[int], out_dim: int) -> nn.Sequential:
-    layers, width = [], in_dim
-    for h in hidden:
-        layers += [nn.Linear(width, h), nn.Tanh()]
-        width = h
-    return nn.Sequential(*layers, nn.Linear(width, out_dim))
-
-
 class GaussianPolicy(nn.Module):
     """a = center + scale * tanh(net(s)) + exp(log_std) * noise: (B, obs_dim) -> (B, act_dim)."""
 
     def __init__(self, obs_dim: int, act_dim: int, hidden: list[int], low, high, init_log_std: float):
         super().__init__()
-        self.net = _tanh_mlp(obs_dim, hidden, act_dim)
+        self.net = tanh_mlp(obs_dim, hidden, act_dim)
         self.log_std = nn.Parameter(torch.full((act_dim,), float(init_log_std)))
         low_t, high_t = torch.as_tensor(low, dtype=torch.float32), torch.as_tensor(high, dtype=torch.float32)
         self.register_buffer("act_center", (high_t + low_t) / 2)
@@ -61,7 +53,7 @@ class ForwardModel(nn.Module):
 
     def __init__(self, obs_dim: int, act_dim: int, hidden: list[int]):
         super().__init__()
-        self.net = _tanh_mlp(obs_dim + act_dim, hidden, obs_dim)
+        self.net = tanh_mlp(obs_dim + act_dim, hidden, obs_dim)
 
     def forward(self, states: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
         return states + self.net(torch.cat([states, actions], -1))
