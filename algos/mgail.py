@@ -195,8 +195,8 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
                                                     buffer["s"][sample(n)], noise, m["gamma"])
         counters["updates"] += m["policy_updates"]
         counters["iteration"] += 1
-        if counters["interactions"] // cfg["eval_every"] != (counters["interactions"] - collected) // cfg["eval_every"] \
-                or counters["iteration"] == m["iterations"]:
+        crossed = counters["interactions"] // cfg["eval_every"] != (counters["interactions"] - collected) // cfg["eval_every"]
+        if crossed or counters["iteration"] == m["iterations"]:
             log_row()
         if counters["iteration"] % m["checkpoint_every_iters"] == 0:
             clock.pause()

@@ -7,7 +7,6 @@ each table row names the run directories it was computed from.
 from __future__ import annotations
 
 import datetime
-import json
 import platform
 import subprocess
 from importlib import metadata
@@ -20,7 +19,7 @@ from algos.config import DISPLAY_NAMES, load_preset
 from algos.experts import read_performance
 from algos.io import atomic_write_text
 from algos.run import run_dir
-from algos.tasks import TASKS, get_task
+from algos.tasks import get_task
 
 # The paper's Table 1 (GAIL CPU time / Ours CPU time to reach the expert's performance).
 PAPER_TABLE1 = {

@@ -4,7 +4,6 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
-import torch.nn.functional as F
 
 from algos.common import TIMING_COLUMNS
 from algos.gail import Discriminator, DiscriminatorReward, discriminator_loss

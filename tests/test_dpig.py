@@ -8,7 +8,6 @@ import pytest
 import torch
 import torch.nn.functional as F
 
-from algos import dpig
 from algos.common import TIMING_COLUMNS
 from algos.config import run_config
 from algos.dpig import DPIG, TrainingDiverged
