@@ -69,12 +69,12 @@ def cmd_run(args) -> None:
 def cmd_report(args) -> None:
     from algos import reports
 
-    cfg_algos = [a for a in args.algos.split(",")] if args.algos else None
+    algos = args.algos.split(",") if args.algos else None
     if args.what == "figure1":
-        algos = cfg_algos or [a for a in ("ours", "ours_nossf", "ours_int", "bc", "gail")]
-        reports.curve_figure(args.preset, args.out, algos, title="Figure 1: PRR against interactions")
+        reports.curve_figure(args.preset, args.out, algos or ["ours", "ours_nossf", "ours_int", "bc", "gail"],
+                             title="Figure 1: PRR against interactions")
     elif args.what == "figure2":
-        reports.curve_figure(args.preset, args.out, cfg_algos or ["ours", "mgail"], tasks=["hopper"],
+        reports.curve_figure(args.preset, args.out, algos or ["ours", "mgail"], tasks=["hopper"],
                              title="Figure 2: Ours and MGAIL on Hopper")
     elif args.what == "tables":
         reports.write_tables(args.preset, args.out)
