@@ -62,6 +62,22 @@ class DeterministicPolicy(nn.Module):
         return self.act_center + self.act_scale * torch.tanh(self.net(obs))
 
 
+def obs_stats(mode: str, expert_states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(mean, std) of an ``obs_norm`` mode: ``none`` gives (0, 1); ``expert`` the expert data's mean and
+    std (std floored at 1e-6). ``expert_states``: (n, obs_dim)."""
+    dim = expert_states.shape[1]
+    if mode == "none":
+        return np.zeros(dim), np.ones(dim)
+    return expert_states.mean(0), np.maximum(expert_states.std(0), 1e-6)
+
+
+def expert_pairs(dataset, subsample: int) -> tuple[np.ndarray, np.ndarray]:
+    """Expert pairs, every ``subsample``-th step of each trajectory (Ho & Ermon's pipeline)."""
+    states = np.concatenate([t.obs[:-1][::subsample] for t in dataset.trajectories])
+    actions = np.concatenate([t.acts[::subsample] for t in dataset.trajectories])
+    return states, actions
+
+
 class ObsNormalizer(nn.Module):
     """Fixed standardisation s -> (s - mean) / std; identity for raw observations."""
 
@@ -72,11 +88,7 @@ class ObsNormalizer(nn.Module):
 
     @classmethod
     def from_config(cls, mode: str, expert_states: np.ndarray) -> "ObsNormalizer":
-        """``none``: identity; ``expert``: the expert data's mean and std (std floored at 1e-6)."""
-        dim = expert_states.shape[1]
-        if mode == "none":
-            return cls(np.zeros(dim), np.ones(dim))
-        return cls(expert_states.mean(0), np.maximum(expert_states.std(0), 1e-6))
+        return cls(*obs_stats(mode, expert_states))
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         return (obs - self.mean) / self.std

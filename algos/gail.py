@@ -21,7 +21,7 @@ from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.vec_env import VecEnvWrapper
 from torch import nn
 
-from algos.common import RunLog, TrainingClock, prr, tanh_mlp
+from algos.common import RunLog, TrainingClock, expert_pairs, obs_stats, prr, tanh_mlp
 from algos.datasets import Dataset
 from algos.experts import rollout_returns
 from algos.tasks import get_task
@@ -147,22 +147,12 @@ def make_generator(g: dict, venv, seed: int) -> TRPO:
                 policy_kwargs={"net_arch": {"pi": g["policy_hidden"], "vf": g["policy_hidden"]}})
 
 
-def _expert_pairs(dataset: Dataset, subsample: int) -> tuple[np.ndarray, np.ndarray]:
-    """Expert pairs, every ``subsample``-th step of each trajectory (Ho & Ermon's pipeline)."""
-    states = np.concatenate([t.obs[:-1][::subsample] for t in dataset.trajectories])
-    actions = np.concatenate([t.acts[::subsample] for t in dataset.trajectories])
-    return states, actions
-
-
 def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None:
     g, task, seed = cfg["gail"], cfg["task"], cfg["seed"]
     spec = get_task(task)
     all_states, _ = dataset.states_actions()
-    if g["obs_norm"] == "expert":
-        mean, std = all_states.mean(0), np.maximum(all_states.std(0), 1e-6)
-    else:
-        mean, std = np.zeros(spec.obs_dim), np.ones(spec.obs_dim)
-    s_e, a_e = _expert_pairs(dataset, g["expert_subsample"])
+    mean, std = obs_stats(g["obs_norm"], all_states)
+    s_e, a_e = expert_pairs(dataset, g["expert_subsample"])
     expert = (torch.as_tensor((s_e - mean) / std, dtype=torch.float32), torch.as_tensor(a_e))
     torch.manual_seed(seed)
     disc = Discriminator(spec.obs_dim, spec.act_dim, g["disc_hidden"])

@@ -22,7 +22,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from algos.common import RunLog, TrainingClock, evaluate, prr, rng_state, set_rng_state, tanh_mlp
+from algos.common import (RunLog, TrainingClock, evaluate, expert_pairs, obs_stats, prr, rng_state,
+                          set_rng_state, tanh_mlp)
 from algos.datasets import Dataset
 from algos.gail import Discriminator, discriminator_loss
 from algos.tasks import get_task, make_env
@@ -102,12 +103,10 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     env = make_env(task)
     low, high = env.action_space.low, env.action_space.high
     all_states, _ = dataset.states_actions()
-    mean = all_states.mean(0)
-    std = np.maximum(all_states.std(0), 1e-6) if m["obs_norm"] == "expert" else np.ones(spec.obs_dim)
-    mean = mean if m["obs_norm"] == "expert" else np.zeros(spec.obs_dim)
+    mean, std = obs_stats(m["obs_norm"], all_states)
     norm = lambda x: torch.as_tensor((x - mean) / std, dtype=torch.float32)  # noqa: E731
-    s_e = torch.cat([norm(t.obs[:-1][::m["expert_subsample"]]) for t in dataset.trajectories])
-    a_e = torch.cat([torch.as_tensor(t.acts[::m["expert_subsample"]]) for t in dataset.trajectories])
+    s_e, a_e = expert_pairs(dataset, m["expert_subsample"])
+    s_e, a_e = norm(s_e), torch.as_tensor(a_e)
     torch.manual_seed(seed)
     generator = torch.Generator().manual_seed(seed)
     np_rng = np.random.default_rng(seed)
