@@ -1,0 +1,34 @@
+algo: bc
+task: reacher
+env_id: Reacher-v5
+ds: 25
+seed: 0
+preset: laptop
+experts_root: experts
+deviations:
+- Gymnasium -v5 tasks instead of Gym -v1 (observation sizes differ for Reacher)
+- leaky ReLU slope 0.01 (not given in the paper); biases initialised to zero, weights
+  Xavier uniform
+- PyTorch RMSProp (mean square starts at 0, eps outside the root) instead of TensorFlow's
+- reward and screening nets 2x256 instead of 2x1000 (to fit a 2-core budget)
+- Ours stops at max_interactions (Reacher 20k, Hopper 30k) instead of M = 2000 episodes
+- 'GAIL: 5,000 pairs per TRPO iteration (not 50,000), 60 iterations (300k pairs),
+  critic 5 epochs of batch 1000'
+- 'MGAIL: 25 iterations of 2,000 real steps (50k interactions)'
+eval_every: 2000
+eval_episodes: 5
+eval_seed: 900000
+device: cpu
+bc:
+  policy_hidden:
+  - 100
+  - 100
+  leaky_slope: 0.01
+  lr: 0.001
+  batch_size: 128
+  val_fraction: 0.3
+  max_epochs: 300
+  patience: 20
+  eval_every_epochs: 10
+  obs_norm: none
+threads: 1
