@@ -24,7 +24,7 @@ def mlp(in_dim: int, hidden: Sequence[int], out_dim: int, leaky_slope: float) ->
     """Leaky-ReLU perceptron, Xavier (Glorot) uniform weights and zero biases (Appendix B)."""
     layers: list[nn.Module] = []
     for width in hidden:
-        layers += [nn.Linear(in_dim, width), nn.LeakyReLU(leaky_slope)]
+        layers += [nn.Linear(in_dim, width), nn.LeakyReLU(leaky_slope, inplace=leaky_slope > 0)]
         in_dim = width
     layers.append(nn.Linear(in_dim, out_dim))
     for layer in layers:

@@ -38,9 +38,33 @@ class TrainingDiverged(RuntimeError):
     """A NaN or inf in a loss or an action; the last good checkpoint is kept."""
 
 
-def _rmsprop(params, cfg: dict) -> torch.optim.RMSprop:
-    return torch.optim.RMSprop(params, lr=cfg["lr"], alpha=cfg["rms_decay"], eps=cfg["rms_eps"],
-                               foreach=True)
+class RMSprop(torch.optim.Adam):
+    """PyTorch's RMSProp step, computed by the fused Adam kernel (one pass over each tensor).
+
+    RMSProp: s <- alpha s + (1 - alpha) g^2, theta <- theta - lr g / (sqrt(s) + eps). Adam with
+    beta1 = 0 keeps m = g and the same s, but divides sqrt(s) by its bias correction
+    c_t = sqrt(1 - alpha^t); step t therefore runs Adam with lr / c_t and eps / c_t, which is the
+    RMSProp step exactly: (lr / c_t) g / (sqrt(s) / c_t + eps / c_t) = lr g / (sqrt(s) + eps).
+    ``torch.optim.RMSprop`` (foreach) takes five passes and about twice the time on the 2x1000 nets;
+    ``tests/test_dpig.py`` checks that both give the same parameters.
+    """
+
+    def __init__(self, params, lr: float, alpha: float, eps: float):
+        super().__init__(params, lr=lr, betas=(0.0, alpha), eps=eps, fused=True)
+        for group in self.param_groups:
+            group.update(rms_lr=lr, rms_eps=eps, rms_steps=0)  # saved with the optimiser's state
+
+    @torch.no_grad()
+    def step(self, closure=None):
+        for group in self.param_groups:
+            group["rms_steps"] += 1
+            c_t = (1.0 - group["betas"][1] ** group["rms_steps"]) ** 0.5
+            group["lr"], group["eps"] = group["rms_lr"] / c_t, group["rms_eps"] / c_t
+        return super().step(closure)
+
+
+def _rmsprop(params, cfg: dict) -> RMSprop:
+    return RMSprop(params, lr=cfg["lr"], alpha=cfg["rms_decay"], eps=cfg["rms_eps"])
 
 
 class DPIG:

@@ -5,13 +5,12 @@ matrix product of the update timed on its own, at its own shape, in this run), t
 ``DPIG.update``, the plain literal Algorithm 1 of
 ``tests/plain_dpig.py``, utilisation = floor / measured, and the speed-up over the plain update.
 
-    python -m benchmarks.bench_dpig_update [--threads 1] [--device cpu] [--repeats 30]
+    python -m benchmarks.bench_dpig_update [--threads 1] [--device cpu] [--repeats 10] [--rounds 5]
 """
 
 from __future__ import annotations
 
 import argparse
-import copy
 import time
 
 import numpy as np
@@ -19,7 +18,7 @@ import torch
 
 from algos.config import run_config
 from algos.dpig import DPIG
-from tests.plain_dpig import plain_update
+from tests.plain_dpig import plain_copy, plain_update
 
 
 def make_agent(preset: str, task: str, device: str) -> DPIG:
@@ -60,6 +59,7 @@ def gemm_shapes(agent: DPIG) -> list[tuple[int, int, int]]:
 
 
 def time_it(fn, repeats: int, device: str) -> float:
+    """Mean seconds per call of ``fn`` over ``repeats`` calls (after 3 warm-up calls)."""
     for _ in range(3):
         fn()
     if device == "cuda":
@@ -72,21 +72,33 @@ def time_it(fn, repeats: int, device: str) -> float:
     return (time.perf_counter() - t0) / repeats
 
 
-def floor_time(shapes, repeats: int, device: str) -> tuple[float, float]:
-    """Sum over the update's products of each product's own measured time; and the FLOPs."""
-    total, flops = 0.0, 0.0
+def floor_time(shapes, repeats: int, device: str) -> float:
+    """The sum over the update's products of each product's own measured time."""
+    total = 0.0
     for m, k, n in shapes:
         a, b = torch.randn(m, k, device=device), torch.randn(k, n, device=device)
-        total += time_it(lambda: a @ b, repeats * 3, device)
-        flops += 2.0 * m * k * n
-    return total, flops
+        total += time_it(lambda: a @ b, repeats, device)
+    return total
+
+
+def measure(agent: DPIG, rounds: int, repeats: int, device: str) -> tuple[float, float, float]:
+    """Floor, fast and plain seconds per update: each the best of ``rounds`` interleaved rounds.
+
+    Interleaving and taking each one's best round keeps the ratios fair on a machine whose load
+    changes while the benchmark runs.
+    """
+    shapes, plain_agent = gemm_shapes(agent), plain_copy(agent)
+    times = [(floor_time(shapes, repeats, device), time_it(agent.update, repeats, device),
+              time_it(lambda: plain_update(plain_agent), repeats, device)) for _ in range(rounds)]
+    return tuple(min(column) for column in zip(*times))
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--device", default="cpu")
-    parser.add_argument("--repeats", type=int, default=30)
+    parser.add_argument("--repeats", type=int, default=10, help="calls per timed block")
+    parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds; the best is kept")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     print(f"device {args.device}, torch threads {args.threads}, torch {torch.__version__}")
@@ -95,10 +107,8 @@ def main() -> None:
     headline = None
     for preset, label in (("paper", "paper (RN/SSN 2x1000)"), ("laptop", "laptop (RN/SSN 2x256)")):
         agent = make_agent(preset, "hopper", args.device)
-        floor, flops = floor_time(gemm_shapes(agent), args.repeats, args.device)
-        plain_agent = copy.deepcopy(agent)
-        fast = time_it(agent.update, args.repeats, args.device)
-        plain = time_it(lambda: plain_update(plain_agent), args.repeats, args.device)
+        flops = sum(2.0 * m * k * n for m, k, n in gemm_shapes(agent))
+        floor, fast, plain = measure(agent, args.rounds, args.repeats, args.device)
         print(f"{label:<22}{flops / 1e9:7.3f}{floor * 1e3:10.2f}{flops / floor / 1e9:9.1f}{fast * 1e3:9.2f}"
               f"{plain * 1e3:10.2f}{floor / fast:7.2f}{plain / fast:9.2f}{1 / fast:11.1f}")
         if preset == "paper":

@@ -2,11 +2,25 @@
 
 Three separate steps, each with its own forward passes over the expert and the learner batch, the
 objectives written as log(sigmoid(.)), and a full ``backward()`` for the policy (R's gradients are
-computed and thrown away). It draws its batches from ``agent.generator`` in the same order as
-``DPIG.update``, so both see the same samples.
+computed and thrown away), stepped by ``torch.optim.RMSprop``. It draws its batches from
+``agent.generator`` in the same order as ``DPIG.update``, so both see the same samples.
 """
 
+import copy
+
 import torch
+
+
+def plain_copy(agent):
+    """A copy of a fresh ``agent`` (no step taken yet) whose optimisers are ``torch.optim.RMSprop``."""
+    plain = copy.deepcopy(agent)
+    plain.generator.set_state(agent.generator.get_state())
+    cfg = agent.cfg
+    for net, opt in (("policy", "policy_opt"), ("reward_net", "reward_opt"),
+                     ("screening_net", "screening_opt")):
+        setattr(plain, opt, torch.optim.RMSprop(getattr(plain, net).parameters(), lr=cfg["lr"],
+                                                alpha=cfg["rms_decay"], eps=cfg["rms_eps"]))
+    return plain
 
 
 def plain_update(agent) -> None:

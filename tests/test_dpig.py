@@ -230,12 +230,11 @@ def test_run_config_records_the_variant(experts_root):
 
 @pytest.mark.parametrize("algo", ["ours", "ours_nossf", "ours_int"])
 def test_fast_update_matches_the_plain_algorithm(algo):
-    from tests.plain_dpig import plain_update
+    from tests.plain_dpig import plain_copy, plain_update
 
     fast = make_agent(algo)
-    plain = copy.deepcopy(fast)
-    plain.generator.set_state(fast.generator.get_state())
-    for _ in range(5):
+    plain = plain_copy(fast)  # also checks the fused RMSprop against torch.optim.RMSprop
+    for _ in range(20):
         fast.update()
         plain_update(plain)
     for name in ("policy", "reward_net", "screening_net"):
