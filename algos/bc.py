@@ -14,11 +14,13 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from algos.common import (DeterministicPolicy, ObsNormalizer, RunLog, TrainingClock, evaluate, prr,
-                          rng_state, set_rng_state)
+from algos.common import (DeterministicPolicy, ObsNormalizer, RunLog, TrainingClock, evaluate,
+                          load_deterministic_policy, prr, rng_state, save_deterministic_policy,
+                          set_rng_state)
 from algos.datasets import Dataset
 from algos.tasks import get_task, make_env
 
+load_policy = load_deterministic_policy  # (run_dir, cfg) -> obs -> action of policy.pt
 EXTRA_COLUMNS = ("epoch", "train_loss", "val_loss", "best_val_loss")
 
 
@@ -104,7 +106,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
             log_row(val)
     policy.load_state_dict(state["best"])
     log_row(val_loss())  # the kept (best) policy
-    torch.save({"policy": acting.state_dict(), "obs_dim": spec.obs_dim, "act_dim": spec.act_dim,
-                "hidden": b["policy_hidden"], "leaky_slope": b["leaky_slope"]}, run_dir / "policy.pt")
+    save_deterministic_policy(run_dir / "policy.pt", acting, b["policy_hidden"], b["leaky_slope"])
     log.finish()
     ckpt_path.unlink(missing_ok=True)
+

@@ -66,6 +66,16 @@ def cmd_run(args) -> None:
         overrides=args.set, experts_root=args.experts)
 
 
+def cmd_evaluate_run(args) -> None:
+    from algos.run import evaluate_run
+
+    _threads(args)
+    result = evaluate_run(args.run, args.episodes, args.seed)
+    print(f"[evaluate-run {args.run}] return {result['return_mean']:.2f} over {result['episodes']} episodes "
+          f"(seeds {result['seed']}..{result['seed'] + result['episodes'] - 1}), PRR {result['prr']:.3f}; "
+          f"last log.csv row: {result['logged_return_mean']:.2f}")
+
+
 def cmd_report(args) -> None:
     from algos import reports
 
@@ -125,8 +135,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--experts", type=Path, default=None, help="experts root (default: the preset's)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a config value of the algorithm, e.g. --set dpig.hidden_rn=256")
+                   help="override a config value of the algorithm, e.g. --set dpig.reward_hidden=[256,256]")
     p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("evaluate-run", help="evaluate a finished run's final policy (policy.pt)")
+    p.add_argument("run", type=Path, help="run directory (results/<preset>/<task>/ds<N>/<algo>/seed<K>)")
+    p.add_argument("--episodes", type=int, default=None, help="episodes (default: the run's eval_episodes)")
+    p.add_argument("--seed", type=int, default=None,
+                   help="first episode seed (default: the run's eval_seed, which reproduces its last row)")
+    p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    p.set_defaults(func=cmd_evaluate_run)
 
     p = sub.add_parser("report", help="figures and tables from the finished runs of a preset")
     p.add_argument("what", choices=["figure1", "figure2", "tables", "paper_tables"])

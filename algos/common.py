@@ -44,11 +44,7 @@ def tanh_mlp(in_dim: int, hidden: Sequence[int], out_dim: int) -> nn.Sequential:
 
 
 class DeterministicPolicy(nn.Module):
-    """The paper's DPN: obs (B, obs_dim) -> action (B, act_dim), tanh scaled to the action bounds.
-
-    ``obs_mean`` and ``obs_std`` standardise the input (zeros and ones when observations are raw), so the
-    saved policy acts on raw observations.
-    """
+    """The paper's DPN: state (B, obs_dim) -> action (B, act_dim), tanh scaled to the action bounds."""
 
     def __init__(self, obs_dim: int, act_dim: int, hidden: Sequence[int], leaky_slope: float,
                  low: np.ndarray, high: np.ndarray):
@@ -92,6 +88,37 @@ class ObsNormalizer(nn.Module):
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         return (obs - self.mean) / self.std
+
+
+def save_deterministic_policy(path: Path, acting: nn.Sequential, hidden: Sequence[int],
+                              leaky_slope: float) -> None:
+    """Write ``policy.pt`` for an ``ObsNormalizer`` + ``DeterministicPolicy`` pair (DPIG and BC)."""
+    policy = acting[1]
+    torch.save({"policy": acting.state_dict(), "obs_dim": policy.net[0].in_features,
+                "act_dim": policy.net[-1].out_features, "hidden": list(hidden), "leaky_slope": leaky_slope},
+               path)
+
+
+def load_deterministic_policy(run_dir: Path, cfg: dict | None = None):
+    """obs -> action (NumPy) of the ``policy.pt`` that a DPIG or BC run wrote, as evaluation acts."""
+    saved = torch.load(run_dir / "policy.pt", weights_only=False)
+    obs_dim, act_dim = saved["obs_dim"], saved["act_dim"]
+    placeholder = np.zeros(act_dim, dtype=np.float32)  # the action bounds are in the state dict
+    acting = nn.Sequential(ObsNormalizer(np.zeros(obs_dim), np.ones(obs_dim)),
+                           DeterministicPolicy(obs_dim, act_dim, saved["hidden"], saved["leaky_slope"],
+                                               placeholder, placeholder))
+    acting.load_state_dict(saved["policy"])
+    return module_actor(acting.eval())
+
+
+def module_actor(policy: nn.Module, device: torch.device = torch.device("cpu")):
+    """obs (obs_dim,) -> action (act_dim,) as NumPy, by a torch ``policy`` of raw observations."""
+
+    @torch.no_grad()
+    def act(obs: np.ndarray) -> np.ndarray:
+        return policy(torch.as_tensor(obs, dtype=torch.float32, device=device)).cpu().numpy()
+
+    return act
 
 
 class ReplayBuffer:
@@ -149,14 +176,9 @@ class TrainingClock:
 
 def evaluate(task: str, policy: nn.Module, episodes: int, seed: int, device: torch.device) -> list[float]:
     """Returns of ``episodes`` deterministic episodes of ``policy`` (raw obs in), seeds seed + i."""
-
-    @torch.no_grad()
-    def act(obs: np.ndarray) -> np.ndarray:
-        return policy(torch.as_tensor(obs, dtype=torch.float32, device=device)).cpu().numpy()
-
     was_training = policy.training
     policy.eval()
-    returns = rollout_returns(task, act, episodes, seed)
+    returns = rollout_returns(task, module_actor(policy, device), episodes, seed)
     policy.train(was_training)
     return returns
 

@@ -24,11 +24,13 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from algos.common import (DeterministicPolicy, ObsNormalizer, ReplayBuffer, RunLog,
-                          TrainingClock, evaluate, mlp, prr, rng_state, set_rng_state)
+from algos.common import (DeterministicPolicy, ObsNormalizer, ReplayBuffer, RunLog, TrainingClock,
+                          evaluate, load_deterministic_policy, mlp, prr, rng_state,
+                          save_deterministic_policy, set_rng_state)
 from algos.datasets import Dataset
 from algos.tasks import get_task, make_env
 
+load_policy = load_deterministic_policy  # (run_dir, cfg) -> obs -> action of policy.pt
 EXTRA_COLUMNS = ("reward_loss", "screening_loss", "policy_loss", "v_mean")
 STAT_NAMES = EXTRA_COLUMNS  # the order of the values update() returns
 TRAIN_SEED_OFFSET = 10_000  # training episode e of seed k resets with seed k * 1_000_000 + offset + e
@@ -261,9 +263,8 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     env.close()
     if log.rows[-1]["interactions"] != counters["interactions"]:
         log_row()
-    torch.save({"policy": agent.acting_policy().state_dict(), "obs_dim": spec.obs_dim,
-                "act_dim": spec.act_dim, "hidden": d["policy_hidden"], "leaky_slope": d["leaky_slope"]},
-               run_dir / "policy.pt")
+    save_deterministic_policy(run_dir / "policy.pt", agent.acting_policy(), d["policy_hidden"], d["leaky_slope"])
     log.finish()
     ckpt_path.unlink(missing_ok=True)
+
 

@@ -147,6 +147,16 @@ def make_generator(g: dict, venv, seed: int) -> TRPO:
                 policy_kwargs={"net_arch": {"pi": g["policy_hidden"], "vf": g["policy_hidden"]}})
 
 
+def generator_actor(model: TRPO, mean: np.ndarray, std: np.ndarray):
+    """obs -> the generator's deterministic action, clipped to the bounds (how GAIL is evaluated)."""
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        action, _ = model.policy.predict(((obs - mean) / std).astype(np.float32), deterministic=True)
+        return np.clip(action, model.action_space.low, model.action_space.high)
+
+    return act
+
+
 def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None:
     g, task, seed = cfg["gail"], cfg["task"], cfg["seed"]
     spec = get_task(task)
@@ -180,9 +190,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     model.set_logger(Logger(folder=None, output_formats=[]))
     tag = f"gail {task} ds{cfg['ds']} seed{seed}"
 
-    def act(obs: np.ndarray) -> np.ndarray:
-        action, _ = model.policy.predict(((obs - mean) / std).astype(np.float32), deterministic=True)
-        return np.clip(action, model.action_space.low, model.action_space.high)
+    act = generator_actor(model, mean, std)
 
     def log_row() -> None:
         clock.pause()
@@ -223,3 +231,15 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     log.finish()
     ckpt_model.unlink(missing_ok=True)
     ckpt_state.unlink(missing_ok=True)
+
+
+def load_policy(run_dir: Path, cfg: dict):
+    """obs -> action of the run's final generator (``policy.pt``), as evaluation acts."""
+    from stable_baselines3.common.env_util import make_vec_env
+
+    saved = torch.load(run_dir / "policy.pt", weights_only=False)
+    venv = make_vec_env(get_task(cfg["task"]).env_id, n_envs=1)
+    model = make_generator(cfg["gail"], venv, cfg["seed"])
+    model.policy.load_state_dict(saved["policy"])
+    venv.close()
+    return generator_actor(model, saved["obs_mean"], saved["obs_std"])

@@ -22,8 +22,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from algos.common import (RunLog, TrainingClock, evaluate, expert_pairs, obs_stats, prr, rng_state,
-                          set_rng_state, tanh_mlp)
+from algos.common import (RunLog, TrainingClock, evaluate, expert_pairs, module_actor, obs_stats, prr,
+                          rng_state, set_rng_state, tanh_mlp)
 from algos.datasets import Dataset
 from algos.gail import Discriminator, discriminator_loss
 from algos.tasks import get_task, make_env
@@ -210,3 +210,15 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
                run_dir / "policy.pt")
     log.finish()
     ckpt_path.unlink(missing_ok=True)
+
+
+def load_policy(run_dir: Path, cfg: dict):
+    """obs -> mean action of the run's final policy (``policy.pt``), as evaluation acts."""
+    m, spec = cfg["mgail"], get_task(cfg["task"])
+    saved = torch.load(run_dir / "policy.pt", weights_only=False)
+    placeholder = np.zeros(spec.act_dim, dtype=np.float32)  # the action bounds are in the state dict
+    policy = GaussianPolicy(spec.obs_dim, spec.act_dim, m["policy_hidden"], placeholder, placeholder,
+                            m["init_log_std"])
+    acting = MeanAction(policy, saved["obs_mean"], saved["obs_std"])
+    acting.load_state_dict(saved["policy"])
+    return module_actor(acting.eval())

@@ -9,12 +9,15 @@ from __future__ import annotations
 import importlib
 from pathlib import Path
 
+import numpy as np
+import pandas as pd
 import torch
 import yaml
 
+from algos.common import prr
 from algos.config import SECTION, ConfigError, run_config
 from algos.datasets import load_dataset
-from algos.experts import read_performance
+from algos.experts import read_performance, rollout_returns
 from algos.io import atomic_write_text
 
 MODULES = {"dpig": "algos.dpig", "bc": "algos.bc", "gail": "algos.gail", "mgail": "algos.mgail"}
@@ -60,3 +63,29 @@ def run(algo: str, task: str, ds: int, seed: int, preset: str, out: Path | None 
     torch.set_num_threads(threads)
     importlib.import_module(MODULES[SECTION[algo]]).train(cfg, out, dataset, performance)
     return out
+
+
+def load_policy(out: Path):
+    """obs (obs_dim,) -> action (act_dim,) of the final policy of the finished run directory ``out``."""
+    out = Path(out)
+    missing = [name for name in ("config.yaml", "log.csv", "policy.pt") if not (out / name).exists()]
+    if missing:
+        raise FileNotFoundError(f"{out} is not a finished run directory: no {', '.join(missing)}")
+    cfg = yaml.safe_load((out / "config.yaml").read_text())
+    return importlib.import_module(MODULES[SECTION[cfg["algo"]]]).load_policy(out, cfg), cfg
+
+
+def evaluate_run(out: Path, episodes: int | None = None, seed: int | None = None) -> dict:
+    """Evaluate a finished run's final policy; by default with its own evaluation episodes and seeds,
+    which reproduces the last row of its ``log.csv``.
+
+    Returns the returns, their mean and PRR, and the last logged mean return.
+    """
+    act, cfg = load_policy(out)
+    episodes, seed = episodes or cfg["eval_episodes"], cfg["eval_seed"] if seed is None else seed
+    returns = rollout_returns(cfg["task"], act, episodes, seed)
+    performance = read_performance(Path(cfg["experts_root"]) / cfg["task"])
+    last = pd.read_csv(Path(out) / "log.csv").iloc[-1]
+    mean = float(np.mean(returns))
+    return {"returns": returns, "return_mean": mean, "prr": prr(mean, performance),
+            "logged_return_mean": float(last["return_mean"]), "episodes": episodes, "seed": seed}

@@ -1,0 +1,23 @@
+"""Each method's saved final policy reproduces the last row of its run's log.csv."""
+
+import pytest
+
+from algos.run import evaluate_run, run
+
+SMOKE = {"ours": [], "bc": [], "gail": ["gail.iterations=2", "gail.steps_per_iter=256", "common.eval_every=256"],
+         "mgail": ["mgail.iterations=2"]}
+
+
+@pytest.mark.parametrize("algo", sorted(SMOKE))
+def test_saved_policy_reproduces_the_last_logged_return(algo, experts_root, tmp_path):
+    out = run(algo, "reacher", 4, 0, "smoke", tmp_path / algo, overrides=SMOKE[algo], experts_root=experts_root)
+    result = evaluate_run(out)
+    assert result["return_mean"] == result["logged_return_mean"]
+    other = evaluate_run(out, episodes=2, seed=123)  # other seeds: other episodes
+    assert other["return_mean"] != result["return_mean"] and len(other["returns"]) == 2
+
+
+def test_unfinished_run_directory_is_a_clear_error(tmp_path):
+    (tmp_path / "config.yaml").write_text("algo: ours\n")
+    with pytest.raises(FileNotFoundError, match="not a finished run directory: no log.csv, policy.pt"):
+        evaluate_run(tmp_path)
