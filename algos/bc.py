@@ -18,7 +18,7 @@ from algos.common import (DeterministicPolicy, ObsNormalizer, RunLog, TrainingCl
                           load_deterministic_policy, prr, rng_state, save_deterministic_policy,
                           set_rng_state)
 from algos.datasets import Dataset
-from algos.tasks import get_task, make_env
+from algos.tasks import get_task
 
 load_policy = load_deterministic_policy  # (run_dir, cfg) -> obs -> action of policy.pt
 EXTRA_COLUMNS = ("epoch", "train_loss", "val_loss", "best_val_loss")
@@ -34,16 +34,13 @@ def split(n: int, val_fraction: float, rng: np.random.Generator) -> tuple[np.nda
 def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None:
     b, task, seed = cfg["bc"], cfg["task"], cfg["seed"]
     spec, device = get_task(task), torch.device(cfg["device"])
-    env = make_env(task)
-    low, high = env.action_space.low, env.action_space.high
-    env.close()
     states, actions = dataset.states_actions()
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     generator = torch.Generator(device=device).manual_seed(seed)
     normalizer = ObsNormalizer.from_config(b["obs_norm"], states).to(device)
     policy = DeterministicPolicy(spec.obs_dim, spec.act_dim, b["policy_hidden"], b["leaky_slope"],
-                                 low, high).to(device)
+                                 spec.action_low, spec.action_high).to(device)
     opt = torch.optim.Adam(policy.parameters(), lr=b["lr"])
     train_idx, val_idx = split(len(states), b["val_fraction"], rng)
     with torch.no_grad():

@@ -43,19 +43,30 @@ def tanh_mlp(in_dim: int, hidden: Sequence[int], out_dim: int) -> nn.Sequential:
     return nn.Sequential(*layers, nn.Linear(in_dim, out_dim))
 
 
-class DeterministicPolicy(nn.Module):
-    """The paper's DPN: state (B, obs_dim) -> action (B, act_dim), tanh scaled to the action bounds."""
+class BoundedPolicy(nn.Module):
+    """A policy whose mean action is tanh(net(s)) scaled to the box [low, high] (act_dim,)."""
 
-    def __init__(self, obs_dim: int, act_dim: int, hidden: Sequence[int], leaky_slope: float,
-                 low: np.ndarray, high: np.ndarray):
+    def __init__(self, low: np.ndarray, high: np.ndarray):
         super().__init__()
-        self.net = mlp(obs_dim, hidden, act_dim, leaky_slope)
         low_t, high_t = torch.as_tensor(low, dtype=torch.float32), torch.as_tensor(high, dtype=torch.float32)
         self.register_buffer("act_center", (high_t + low_t) / 2)
         self.register_buffer("act_scale", (high_t - low_t) / 2)
 
+    def squash(self, x: torch.Tensor) -> torch.Tensor:
+        """(B, act_dim) pre-activations -> actions inside the box."""
+        return self.act_center + self.act_scale * torch.tanh(x)
+
+
+class DeterministicPolicy(BoundedPolicy):
+    """The paper's DPN: state (B, obs_dim) -> action (B, act_dim), tanh scaled to the action bounds."""
+
+    def __init__(self, obs_dim: int, act_dim: int, hidden: Sequence[int], leaky_slope: float,
+                 low: np.ndarray, high: np.ndarray):
+        super().__init__(low, high)
+        self.net = mlp(obs_dim, hidden, act_dim, leaky_slope)
+
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        return self.act_center + self.act_scale * torch.tanh(self.net(obs))
+        return self.squash(self.net(obs))
 
 
 def obs_stats(mode: str, expert_states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -83,7 +94,7 @@ class ObsNormalizer(nn.Module):
         self.register_buffer("std", torch.as_tensor(std, dtype=torch.float32))
 
     @classmethod
-    def from_config(cls, mode: str, expert_states: np.ndarray) -> "ObsNormalizer":
+    def from_config(cls, mode: str, expert_states: np.ndarray) -> ObsNormalizer:
         return cls(*obs_stats(mode, expert_states))
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
@@ -103,7 +114,7 @@ def load_deterministic_policy(run_dir: Path, cfg: dict | None = None):
     """obs -> action (NumPy) of the ``policy.pt`` that a DPIG or BC run wrote, as evaluation acts."""
     saved = torch.load(run_dir / "policy.pt", weights_only=False)
     obs_dim, act_dim = saved["obs_dim"], saved["act_dim"]
-    placeholder = np.zeros(act_dim, dtype=np.float32)  # the action bounds are in the state dict
+    placeholder = np.zeros(act_dim, dtype=np.float32)  # the state dict holds the normaliser and the bounds
     acting = nn.Sequential(ObsNormalizer(np.zeros(obs_dim), np.ones(obs_dim)),
                            DeterministicPolicy(obs_dim, act_dim, saved["hidden"], saved["leaky_slope"],
                                                placeholder, placeholder))
@@ -111,7 +122,7 @@ def load_deterministic_policy(run_dir: Path, cfg: dict | None = None):
     return module_actor(acting.eval())
 
 
-def module_actor(policy: nn.Module, device: torch.device = torch.device("cpu")):
+def module_actor(policy: nn.Module, device: torch.device | None = None):
     """obs (obs_dim,) -> action (act_dim,) as NumPy, by a torch ``policy`` of raw observations."""
 
     @torch.no_grad()

@@ -81,15 +81,13 @@ class DPIG:
 
     def __init__(self, cfg: dict, algo: str, task: str, expert_states: np.ndarray,
                  expert_actions: np.ndarray, capacity: int, device: torch.device, seed: int):
-        spec, env = get_task(task), make_env(task)
-        low, high = env.action_space.low, env.action_space.high
-        env.close()
+        spec = get_task(task)
         torch.manual_seed(seed)
         self.cfg, self.algo, self.device = cfg, algo, device
         self.normalizer = ObsNormalizer.from_config(cfg["obs_norm"], expert_states).to(device)
         slope = cfg["leaky_slope"]
         self.policy = DeterministicPolicy(spec.obs_dim, spec.act_dim, cfg["policy_hidden"], slope,
-                                          low, high).to(device)
+                                          spec.action_low, spec.action_high).to(device)
         self.reward_net = mlp(spec.obs_dim + spec.act_dim, cfg["reward_hidden"], 1, slope).to(device)
         self.screening_net = mlp(spec.obs_dim, cfg["screening_hidden"], 1, slope).to(device)
         self.policy_opt = _rmsprop(self.policy.parameters(), cfg)
@@ -235,8 +233,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
             if d["action_noise"] > 0:
                 noise = np_rng.normal(0.0, d["action_noise"], size=action.shape).astype(np.float32)
                 action = torch.clamp(action + torch.as_tensor(noise, device=device),
-                                     agent.policy.act_center - agent.policy.act_scale,
-                                     agent.policy.act_center + agent.policy.act_scale)
+                                     -spec.action_bound, spec.action_bound)
             action_np = action.cpu().numpy()
             if not np.isfinite(action_np).all():
                 raise TrainingDiverged(f"{tag}: non-finite action at interaction "

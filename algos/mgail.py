@@ -22,7 +22,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from algos.common import (RunLog, TrainingClock, evaluate, expert_pairs, module_actor, obs_stats, prr,
+from algos.common import (BoundedPolicy, RunLog, TrainingClock, evaluate, expert_pairs, module_actor, obs_stats, prr,
                           rng_state, set_rng_state, tanh_mlp)
 from algos.datasets import Dataset
 from algos.gail import Discriminator, discriminator_loss
@@ -31,19 +31,16 @@ from algos.tasks import get_task, make_env
 EXTRA_COLUMNS = ("iteration", "model_loss", "disc_loss", "policy_objective", "policy_std")
 
 
-class GaussianPolicy(nn.Module):
+class GaussianPolicy(BoundedPolicy):
     """a = center + scale * tanh(net(s)) + exp(log_std) * noise: (B, obs_dim) -> (B, act_dim)."""
 
     def __init__(self, obs_dim: int, act_dim: int, hidden: list[int], low, high, init_log_std: float):
-        super().__init__()
+        super().__init__(low, high)
         self.net = tanh_mlp(obs_dim, hidden, act_dim)
         self.log_std = nn.Parameter(torch.full((act_dim,), float(init_log_std)))
-        low_t, high_t = torch.as_tensor(low, dtype=torch.float32), torch.as_tensor(high, dtype=torch.float32)
-        self.register_buffer("act_center", (high_t + low_t) / 2)
-        self.register_buffer("act_scale", (high_t - low_t) / 2)
 
     def mean(self, states: torch.Tensor) -> torch.Tensor:
-        return self.act_center + self.act_scale * torch.tanh(self.net(states))
+        return self.squash(self.net(states))
 
     def forward(self, states: torch.Tensor, noise: torch.Tensor) -> torch.Tensor:
         return self.mean(states) + self.log_std.exp() * noise
@@ -101,7 +98,6 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     m, task, seed = cfg["mgail"], cfg["task"], cfg["seed"]
     spec = get_task(task)
     env = make_env(task)
-    low, high = env.action_space.low, env.action_space.high
     all_states, _ = dataset.states_actions()
     mean, std = obs_stats(m["obs_norm"], all_states)
     norm = lambda x: torch.as_tensor((x - mean) / std, dtype=torch.float32)  # noqa: E731
@@ -110,7 +106,8 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     torch.manual_seed(seed)
     generator = torch.Generator().manual_seed(seed)
     np_rng = np.random.default_rng(seed)
-    policy = GaussianPolicy(spec.obs_dim, spec.act_dim, m["policy_hidden"], low, high, m["init_log_std"])
+    policy = GaussianPolicy(spec.obs_dim, spec.act_dim, m["policy_hidden"], spec.action_low,
+                            spec.action_high, m["init_log_std"])
     model = ForwardModel(spec.obs_dim, spec.act_dim, m["model_hidden"])
     disc = Discriminator(spec.obs_dim, spec.act_dim, m["disc_hidden"])
     opts = {"policy": torch.optim.Adam(policy.parameters(), lr=m["policy_lr"]),
@@ -164,7 +161,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
                 s = norm(obs)
                 with torch.no_grad():
                     a = policy(s[None], torch.randn(1, spec.act_dim, generator=generator))[0]
-                a_env = np.clip(a.numpy(), low, high)
+                a_env = np.clip(a.numpy(), spec.action_low, spec.action_high)
                 obs, _, terminated, truncated, _ = env.step(a_env)
                 done = terminated or truncated
                 i = fill["next"]
@@ -216,9 +213,8 @@ def load_policy(run_dir: Path, cfg: dict):
     """obs -> mean action of the run's final policy (``policy.pt``), as evaluation acts."""
     m, spec = cfg["mgail"], get_task(cfg["task"])
     saved = torch.load(run_dir / "policy.pt", weights_only=False)
-    placeholder = np.zeros(spec.act_dim, dtype=np.float32)  # the action bounds are in the state dict
-    policy = GaussianPolicy(spec.obs_dim, spec.act_dim, m["policy_hidden"], placeholder, placeholder,
-                            m["init_log_std"])
+    policy = GaussianPolicy(spec.obs_dim, spec.act_dim, m["policy_hidden"], spec.action_low,
+                            spec.action_high, m["init_log_std"])
     acting = MeanAction(policy, saved["obs_mean"], saved["obs_std"])
     acting.load_state_dict(saved["policy"])
     return module_actor(acting.eval())

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 
 @dataclass(frozen=True)
 class Task:
@@ -21,6 +23,7 @@ class Task:
     :param paper_obs_dim: observation size in the paper's Table 2.
     :param paper_act_dim: action size in the paper's Table 2.
     :param max_episode_steps: Gymnasium's time limit of ``env_id``.
+    :param action_bound: actions lie in [-action_bound, action_bound]^act_dim.
     :param paper_random: the paper's random-policy return (mean, std).
     :param paper_expert: the paper's expert return (mean, std).
     :param dataset_sizes: numbers of expert trajectories the paper trains with (its ``ds``).
@@ -34,6 +37,7 @@ class Task:
     paper_obs_dim: int
     paper_act_dim: int
     max_episode_steps: int
+    action_bound: float
     paper_random: tuple[float, float]
     paper_expert: tuple[float, float]
     dataset_sizes: tuple[int, ...]
@@ -42,23 +46,31 @@ class Task:
     def max_dataset_size(self) -> int:
         return max(self.dataset_sizes)
 
+    @property
+    def action_low(self) -> np.ndarray:
+        return np.full(self.act_dim, -self.action_bound, dtype=np.float32)
+
+    @property
+    def action_high(self) -> np.ndarray:
+        return np.full(self.act_dim, self.action_bound, dtype=np.float32)
+
 
 _MUJOCO_DS = (4, 11, 18, 25)
 
 TASKS: dict[str, Task] = {
     t.name: t
     for t in (
-        Task("reacher", "Reacher-v1", "Reacher-v5", 10, 2, 11, 2, 50,
+        Task("reacher", "Reacher-v1", "Reacher-v5", 10, 2, 11, 2, 50, 1.0,
              (-43.21, 4.32), (-3.93, 1.58), _MUJOCO_DS),
-        Task("halfcheetah", "HalfCheetah-v1", "HalfCheetah-v5", 17, 6, 17, 6, 1000,
+        Task("halfcheetah", "HalfCheetah-v1", "HalfCheetah-v5", 17, 6, 17, 6, 1000, 1.0,
              (-282.43, 79.53), (4130.22, 75.51), _MUJOCO_DS),
-        Task("hopper", "Hopper-v1", "Hopper-v5", 11, 3, 11, 3, 1000,
+        Task("hopper", "Hopper-v1", "Hopper-v5", 11, 3, 11, 3, 1000, 1.0,
              (14.47, 7.96), (3778.05, 3.34), _MUJOCO_DS),
-        Task("walker2d", "Walker2d-v1", "Walker2d-v5", 17, 6, 17, 6, 1000,
+        Task("walker2d", "Walker2d-v1", "Walker2d-v5", 17, 6, 17, 6, 1000, 1.0,
              (0.57, 4.59), (5510.67, 74.44), _MUJOCO_DS),
-        Task("ant", "Ant-v1", "Ant-v5", 105, 8, 111, 8, 1000,
+        Task("ant", "Ant-v1", "Ant-v5", 105, 8, 111, 8, 1000, 1.0,
              (-69.68, 111.10), (4812.93, 122.26), _MUJOCO_DS),
-        Task("humanoid", "Humanoid-v1", "Humanoid-v5", 348, 17, 376, 17, 1000,
+        Task("humanoid", "Humanoid-v1", "Humanoid-v5", 348, 17, 376, 17, 1000, 0.4,
              (122.87, 35.11), (10395.51, 205.81), (80, 160, 240)),
     )
 }

@@ -77,7 +77,7 @@ def floor_time(shapes, repeats: int, device: str) -> float:
     total = 0.0
     for m, k, n in shapes:
         a, b = torch.randn(m, k, device=device), torch.randn(k, n, device=device)
-        total += time_it(lambda: a @ b, repeats, device)
+        total += time_it(lambda a=a, b=b: a @ b, repeats, device)
     return total
 
 

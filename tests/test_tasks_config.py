@@ -11,6 +11,7 @@ def test_registry_matches_gymnasium(name):
     env = gym.make(task.env_id)
     assert env.observation_space.shape == (task.obs_dim,)
     assert env.action_space.shape == (task.act_dim,)
+    assert (env.action_space.low == task.action_low).all() and (env.action_space.high == task.action_high).all()
     assert env.spec.max_episode_steps == task.max_episode_steps
     assert task.paper_act_dim == task.act_dim
     assert task.paper_random[0] < task.paper_expert[0]
