@@ -65,6 +65,7 @@ def _curve_panel(ax, runs: pd.DataFrame, algos: list[str]) -> None:
     import matplotlib
     import matplotlib.ticker
 
+    means = [0.0, 1.0]
     for algo in algos:
         sub = runs[runs.algo == algo]
         if sub.empty:
@@ -72,13 +73,17 @@ def _curve_panel(ax, runs: pd.DataFrame, algos: list[str]) -> None:
         if algo == "bc":  # no interactions: its final PRR as a level line
             final = sub.groupby("seed").prr.last()
             ax.axhline(final.mean(), color=COLORS[algo], ls="--", label=f"{DISPLAY_NAMES[algo]} (n={len(final)})")
+            means.append(final.mean())
             continue
         sub = sub[sub.interactions > 0]
         stats = sub.groupby("interactions").prr.agg(["mean", "min", "max", "count"])
         label = f"{DISPLAY_NAMES[algo]} (n={sub.seed.nunique()})"
         ax.plot(stats.index, stats["mean"], color=COLORS[algo], label=label)
         ax.fill_between(stats.index, stats["min"], stats["max"], color=COLORS[algo], alpha=0.2)
-    ax.axhline(1.0, color="black", lw=0.5)
+        means += list(stats["mean"])
+    ax.axhline(1.0, color="black", lw=0.5, ls=":", label="expert (PRR 1)")
+    # The axis shows every mean; a band (min..max over seeds) that reaches further is cut off.
+    ax.set_ylim(min(means) - 0.1, max(means) + 0.1)
     ax.set_xscale("log")
     ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
 
@@ -109,7 +114,9 @@ def curve_figure(preset: str, out_stem: Path, algos: list[str], tasks: list[str]
             ax.set_ylabel("PRR")
             ax.legend(fontsize=6)
     fig.suptitle(title, fontsize=10)
-    fig.text(0.01, -0.02, _wrap(_caption(cfg)), fontsize=7, va="top")
+    caption = (f"Lines: mean over seeds; bands: min to max over seeds (cut at the axis, which shows every "
+               f"mean); BC (no interactions): its final PRR. {_caption(cfg)}")
+    fig.text(0.01, -0.02, _wrap(caption), fontsize=7, va="top")
     fig.tight_layout()
     _save(fig, out_stem)
 
