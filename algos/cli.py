@@ -79,6 +79,12 @@ def cmd_evaluate_run(args) -> None:
 def cmd_report(args) -> None:
     from algos import reports
 
+    if args.what == "readme":
+        changed = reports.update_readme(args.out or "README.md")
+        print(f"[report] README Table 2 {'rewritten' if changed else 'already up to date'}")
+        return
+    if args.out is None:
+        raise ValueError(f"report {args.what} needs --out")
     algos = args.algos.split(",") if args.algos else None
     if args.what == "figure1":
         reports.curve_figure(args.preset, args.out, algos or ["ours", "ours_nossf", "ours_int", "bc", "gail"],
@@ -147,11 +153,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_evaluate_run)
 
     p = sub.add_parser("report", help="figures and tables from the finished runs of a preset")
-    p.add_argument("what", choices=["figure1", "figure2", "tables", "paper_tables"])
+    p.add_argument("what", choices=["figure1", "figure2", "tables", "paper_tables", "readme"])
     p.add_argument("--preset", default="laptop")
-    p.add_argument("--out", type=Path, required=True,
+    p.add_argument("--out", type=Path, default=None,
                    help="figure: path without suffix (.png and .pdf are written); tables: a folder; "
-                        "paper_tables: the markdown file")
+                        "paper_tables: the markdown file; readme: the README (default README.md) whose "
+                        "Table 2 block is rewritten from experts/")
     p.add_argument("--tables", type=Path, default=None, help="paper_tables: folder of the table CSVs")
     p.add_argument("--algos", default=None, help="comma-separated methods to draw (default: the figure's)")
     p.set_defaults(func=cmd_report)

@@ -13,7 +13,6 @@ bytes) holds, over n trajectories with lengths T_i:
 
 from __future__ import annotations
 
-import hashlib
 import io
 import json
 import zipfile
@@ -22,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from algos.experts import MODEL_FILE, STATS_FILE, load_expert
+from algos.experts import expert_hash, load_expert
 from algos.io import atomic_write_bytes
 from algos.tasks import Task, get_task, make_env
 
@@ -78,14 +77,6 @@ class Dataset:
         states = np.concatenate([t.obs[:-1] for t in self.trajectories])
         actions = np.concatenate([t.acts for t in self.trajectories])
         return states, actions
-
-
-def expert_hash(expert_dir: Path | str) -> str:
-    """sha256 over the expert's model and normalisation files."""
-    digest = hashlib.sha256()
-    for name in (MODEL_FILE, STATS_FILE):
-        digest.update((Path(expert_dir) / name).read_bytes())
-    return digest.hexdigest()
 
 
 def _npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:

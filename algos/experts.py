@@ -15,6 +15,7 @@ While training, ``checkpoint/`` holds the model and statistics of the last finis
 
 from __future__ import annotations
 
+import hashlib
 import json
 import shutil
 import time
@@ -147,7 +148,8 @@ def train_expert(task: str, out: Path | str, settings: dict, seed: int = 0, thre
         log.truncate_after(0)
         venv = VecNormalize(_vec_env(task, settings["n_envs"], seed))
         model = TRPO("MlpPolicy", venv, seed=seed, device="cpu",
-                     policy_kwargs={"net_arch": list(settings["net_arch"])}, **hyper)
+                     policy_kwargs={"net_arch": list(settings["net_arch"]),
+                                    "log_std_init": settings["log_std_init"]}, **hyper)
     atomic_write_text(out / "train_config.yaml",
                       yaml.safe_dump({"task": task, "seed": seed, "threads": threads, **settings}))
     model.set_logger(Logger(folder=None, output_formats=[]))
@@ -259,6 +261,14 @@ def _summary(returns: list[float], seed: int) -> dict:
             "seeds": [seed, seed + len(returns) - 1], "returns": [round(r, 4) for r in returns]}
 
 
+def expert_hash(expert_dir: Path | str) -> str:
+    """sha256 over the expert's model and normalisation files."""
+    digest = hashlib.sha256()
+    for name in (MODEL_FILE, STATS_FILE):
+        digest.update((Path(expert_dir) / name).read_bytes())
+    return digest.hexdigest()
+
+
 def evaluate_expert(task: str, path: Path | str, episodes: int, expert_seed: int, random_seed: int,
                     deterministic: bool = True) -> dict:
     """Write ``path/performance.json`` (expert and uniform-random returns) and return its content."""
@@ -276,6 +286,7 @@ def evaluate_expert(task: str, path: Path | str, episodes: int, expert_seed: int
         "random": _summary(rollout_returns(task, lambda o: space.sample(), episodes, random_seed),
                            random_seed),
         "random_action_seed": random_seed,
+        "expert_sha256": expert_hash(path),  # of the files evaluated (a later model makes it stale)
     }
     atomic_write_text(path / PERF_FILE, json.dumps(perf, indent=1) + "\n")
     return perf
@@ -291,4 +302,7 @@ def read_performance(path: Path | str) -> dict:
         float(perf["expert"]["mean"]), float(perf["random"]["mean"])
     except (ValueError, KeyError, TypeError) as err:
         raise ExpertFileError(f"{file} is not a valid performance file: {err!r}") from None
+    if (Path(path) / MODEL_FILE).is_file() and perf.get("expert_sha256") != expert_hash(path):
+        raise ExpertFileError(f"{file} was not computed for the expert files beside it (its expert_sha256 "
+                              f"differs or is missing); rerun `python -m algos evaluate-expert`")
     return perf

@@ -19,7 +19,7 @@ from algos.config import DISPLAY_NAMES, load_preset
 from algos.experts import read_performance
 from algos.io import atomic_write_text
 from algos.run import run_dir
-from algos.tasks import get_task
+from algos.tasks import TASKS, get_task
 
 # The paper's Table 1 (GAIL CPU time / Ours CPU time to reach the expert's performance).
 PAPER_TABLE1 = {
@@ -186,6 +186,49 @@ def table2(preset: str) -> pd.DataFrame:
                                              if spec.paper_expert[0] > 0 else None),
                      "n_episodes": perf["expert"]["n"], "source": str(perf_dir / "performance.json")})
     return pd.DataFrame(rows)
+
+
+README_TABLE2 = ("<!-- table2:start (python -m algos report readme) -->", "<!-- table2:end -->")
+
+
+def experts_markdown(experts_root: Path | str = "experts") -> str:
+    """Table 2 for all six tasks from the shipped experts' files, as the README shows it."""
+    lines = ["| task (ours / paper) | obs dim | act dim | random (ours) | random (paper) | expert (ours) | "
+             "expert (paper) | ours vs paper | TRPO steps (kept chunk) |", "|" + "---|" * 9]
+    pm = lambda m, s: f"{m:.2f} ± {s:.2f}"  # noqa: E731
+    for spec in TASKS.values():
+        folder = Path(experts_root) / spec.name
+        head = (f"| {spec.env_id} / {spec.paper_name} | {spec.obs_dim} / {spec.paper_obs_dim} | "
+                f"{spec.act_dim} / {spec.paper_act_dim} |")
+        paper_random, paper_expert = pm(*spec.paper_random), pm(*spec.paper_expert)
+        if not (folder / "performance.json").is_file():
+            lines.append(f"{head} not yet | {paper_random} | not yet trained | {paper_expert} | | |")
+            continue
+        perf = read_performance(folder)
+        mean = perf["expert"]["mean"]
+        versus = (f"{100 * mean / spec.paper_expert[0]:.0f}%" if spec.paper_expert[0] > 0
+                  else f"{mean - spec.paper_expert[0]:+.2f}")
+        trained = int(pd.read_csv(folder / "training_log.csv").timesteps.iloc[-1])
+        selection = folder / "selection_log.csv"
+        scores = pd.read_csv(selection) if selection.is_file() else pd.DataFrame()
+        kept = int(scores.timesteps[scores.deterministic_return.idxmax()]) if not scores.empty else trained
+        lines.append(f"{head} {pm(perf['random']['mean'], perf['random']['std'])} | {paper_random} | "
+                     f"{pm(mean, perf['expert']['std'])} | {paper_expert} | {versus} | {trained:,} ({kept:,}) |")
+    return "\n".join(lines) + "\n"
+
+
+def update_readme(readme: Path | str = "README.md", experts_root: Path | str = "experts") -> bool:
+    """Rewrite the README's Table 2 block from the experts' files; True if it changed."""
+    readme = Path(readme)
+    text = readme.read_text()
+    start, end = README_TABLE2
+    if start not in text or end not in text:
+        raise ValueError(f"{readme} has no block between {start!r} and {end!r}")
+    head, rest = text.split(start, 1)
+    new = f"{head}{start}\n{experts_markdown(experts_root)}{end}{rest.split(end, 1)[1]}"
+    if new != text:
+        atomic_write_text(readme, new)
+    return new != text
 
 
 def _interactions_to(log: pd.DataFrame, level: float) -> float:

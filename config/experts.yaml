@@ -14,6 +14,7 @@ defaults:
   target_kl: 0.01            # sb3-contrib's default; the zoo sets it only for HalfCheetah
   total_timesteps: 1000000
   net_arch: [64, 64]         # SB3's MlpPolicy default for on-policy algorithms (tanh)
+  log_std_init: 0.0          # SB3's default: the Gaussian policy starts with std 1
   chunk_timesteps: 102400    # checkpoint every this many steps (a multiple of n_envs * n_steps)
   # Model selection (ours, not the zoo's tuned settings): after each chunk the policy is scored over
   # select_episodes deterministic episodes (seeds select_seed + i, apart from performance.json's) and
@@ -35,7 +36,15 @@ tasks:
     # experts/hopper/training_log_first_1M_run.csv); the shorter budget saves the decline's CPU time.
     total_timesteps: 409600
   walker2d: {}
-  ant: {}
+  ant:
+    # Our change (not the zoo's): with std 1, Ant's control cost (0.5 |a|^2, about 2 a step with
+    # clipped N(0, 1) actions) outweighs its healthy reward (1 a step), and our first run (zoo
+    # settings, seed 0) learned to fall over at once: 50-65-step episodes with returns near 0 after
+    # 450k steps (results/notes/ant_expert_attempt/). std e^-1 = 0.37 costs about 0.5 a step.
+    log_std_init: -1.0
+    # 2M steps (the zoo's 1M gave 3917.6, 81% of the paper's, with returns still rising; the best
+    # chunk is kept, so the extra budget can only help the selection score).
+    total_timesteps: 2000000
   humanoid:
     total_timesteps: 2000000 # zoo trains Humanoid for 2M steps
 # How experts are evaluated and how datasets are sampled (same mode for both).

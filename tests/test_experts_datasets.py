@@ -22,6 +22,16 @@ def test_tiny_training_writes_every_expert_file(experts_root):
     assert perf["expert_mode"] == "deterministic"
 
 
+def test_a_stale_performance_file_is_refused(experts_root, tmp_path):
+    import shutil
+
+    expert = shutil.copytree(experts_root / "reacher", tmp_path / "reacher")
+    read_performance(expert)
+    (expert / STATS_FILE).write_bytes((expert / STATS_FILE).read_bytes() + b"retrained")
+    with pytest.raises(ExpertFileError, match="not computed for the expert files beside it"):
+        read_performance(expert)
+
+
 def test_model_selection_keeps_the_best_chunk(experts_root):
     from algos.experts import SELECTION_FILE, expert_settings, rollout_returns
 

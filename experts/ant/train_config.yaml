@@ -18,4 +18,4 @@ select_seed: 50000
 target_kl: 0.01
 task: ant
 threads: 1
-total_timesteps: 1000000
+total_timesteps: 2000000
