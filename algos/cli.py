@@ -66,9 +66,25 @@ def cmd_run(args) -> None:
         overrides=args.set, experts_root=args.experts)
 
 
+def cmd_evaluate_run(args) -> None:
+    from algos.run import evaluate_run
+
+    _threads(args)
+    result = evaluate_run(args.run, args.episodes, args.seed)
+    print(f"[evaluate-run {args.run}] return {result['return_mean']:.2f} over {result['episodes']} episodes "
+          f"(seeds {result['seed']}..{result['seed'] + result['episodes'] - 1}), PRR {result['prr']:.3f}; "
+          f"last log.csv row: {result['logged_return_mean']:.2f}")
+
+
 def cmd_report(args) -> None:
     from algos import reports
 
+    if args.what == "readme":
+        changed = reports.update_readme(args.out or "README.md")
+        print(f"[report] README Table 2 {'rewritten' if changed else 'already up to date'}")
+        return
+    if args.out is None:
+        raise ValueError(f"report {args.what} needs --out")
     algos = args.algos.split(",") if args.algos else None
     if args.what == "figure1":
         reports.curve_figure(args.preset, args.out, algos or ["ours", "ours_nossf", "ours_int", "bc", "gail"],
@@ -125,15 +141,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--experts", type=Path, default=None, help="experts root (default: the preset's)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a config value of the algorithm, e.g. --set dpig.hidden_rn=256")
+                   help="override a config value of the algorithm, e.g. --set dpig.reward_hidden=[256,256]")
     p.set_defaults(func=cmd_run)
 
+    p = sub.add_parser("evaluate-run", help="evaluate a finished run's final policy (policy.pt)")
+    p.add_argument("run", type=Path, help="run directory (results/<preset>/<task>/ds<N>/<algo>/seed<K>)")
+    p.add_argument("--episodes", type=int, default=None, help="episodes (default: the run's eval_episodes)")
+    p.add_argument("--seed", type=int, default=None,
+                   help="first episode seed (default: the run's eval_seed, which reproduces its last row)")
+    p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    p.set_defaults(func=cmd_evaluate_run)
+
     p = sub.add_parser("report", help="figures and tables from the finished runs of a preset")
-    p.add_argument("what", choices=["figure1", "figure2", "tables", "paper_tables"])
+    p.add_argument("what", choices=["figure1", "figure2", "tables", "paper_tables", "readme"])
     p.add_argument("--preset", default="laptop")
-    p.add_argument("--out", type=Path, required=True,
+    p.add_argument("--out", type=Path, default=None,
                    help="figure: path without suffix (.png and .pdf are written); tables: a folder; "
-                        "paper_tables: the markdown file")
+                        "paper_tables: the markdown file; readme: the README (default README.md) whose "
+                        "Table 2 block is rewritten from experts/")
     p.add_argument("--tables", type=Path, default=None, help="paper_tables: folder of the table CSVs")
     p.add_argument("--algos", default=None, help="comma-separated methods to draw (default: the figure's)")
     p.set_defaults(func=cmd_report)

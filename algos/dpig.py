@@ -24,11 +24,13 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from algos.common import (DeterministicPolicy, ObsNormalizer, ReplayBuffer, RunLog,
-                          TrainingClock, evaluate, mlp, prr, rng_state, set_rng_state)
+from algos.common import (DeterministicPolicy, ObsNormalizer, ReplayBuffer, RunLog, TrainingClock,
+                          evaluate, load_deterministic_policy, mlp, prr, rng_state,
+                          save_deterministic_policy, set_rng_state)
 from algos.datasets import Dataset
 from algos.tasks import get_task, make_env
 
+load_policy = load_deterministic_policy  # (run_dir, cfg) -> obs -> action of policy.pt
 EXTRA_COLUMNS = ("reward_loss", "screening_loss", "policy_loss", "v_mean")
 STAT_NAMES = EXTRA_COLUMNS  # the order of the values update() returns
 TRAIN_SEED_OFFSET = 10_000  # training episode e of seed k resets with seed k * 1_000_000 + offset + e
@@ -38,9 +40,33 @@ class TrainingDiverged(RuntimeError):
     """A NaN or inf in a loss or an action; the last good checkpoint is kept."""
 
 
-def _rmsprop(params, cfg: dict) -> torch.optim.RMSprop:
-    return torch.optim.RMSprop(params, lr=cfg["lr"], alpha=cfg["rms_decay"], eps=cfg["rms_eps"],
-                               foreach=True)
+class RMSprop(torch.optim.Adam):
+    """PyTorch's RMSProp step, computed by the fused Adam kernel (one pass over each tensor).
+
+    RMSProp: s <- alpha s + (1 - alpha) g^2, theta <- theta - lr g / (sqrt(s) + eps). Adam with
+    beta1 = 0 keeps m = g and the same s, but divides sqrt(s) by its bias correction
+    c_t = sqrt(1 - alpha^t); step t therefore runs Adam with lr / c_t and eps / c_t, which is the
+    RMSProp step exactly: (lr / c_t) g / (sqrt(s) / c_t + eps / c_t) = lr g / (sqrt(s) + eps).
+    ``torch.optim.RMSprop`` (foreach) takes five passes and about twice the time on the 2x1000 nets;
+    ``tests/test_dpig.py`` checks that both give the same parameters.
+    """
+
+    def __init__(self, params, lr: float, alpha: float, eps: float):
+        super().__init__(params, lr=lr, betas=(0.0, alpha), eps=eps, fused=True)
+        for group in self.param_groups:
+            group.update(rms_lr=lr, rms_eps=eps, rms_steps=0)  # saved with the optimiser's state
+
+    @torch.no_grad()
+    def step(self, closure=None):
+        for group in self.param_groups:
+            group["rms_steps"] += 1
+            c_t = (1.0 - group["betas"][1] ** group["rms_steps"]) ** 0.5
+            group["lr"], group["eps"] = group["rms_lr"] / c_t, group["rms_eps"] / c_t
+        return super().step(closure)
+
+
+def _rmsprop(params, cfg: dict) -> RMSprop:
+    return RMSprop(params, lr=cfg["lr"], alpha=cfg["rms_decay"], eps=cfg["rms_eps"])
 
 
 class DPIG:
@@ -55,15 +81,13 @@ class DPIG:
 
     def __init__(self, cfg: dict, algo: str, task: str, expert_states: np.ndarray,
                  expert_actions: np.ndarray, capacity: int, device: torch.device, seed: int):
-        spec, env = get_task(task), make_env(task)
-        low, high = env.action_space.low, env.action_space.high
-        env.close()
+        spec = get_task(task)
         torch.manual_seed(seed)
         self.cfg, self.algo, self.device = cfg, algo, device
         self.normalizer = ObsNormalizer.from_config(cfg["obs_norm"], expert_states).to(device)
         slope = cfg["leaky_slope"]
         self.policy = DeterministicPolicy(spec.obs_dim, spec.act_dim, cfg["policy_hidden"], slope,
-                                          low, high).to(device)
+                                          spec.action_low, spec.action_high).to(device)
         self.reward_net = mlp(spec.obs_dim + spec.act_dim, cfg["reward_hidden"], 1, slope).to(device)
         self.screening_net = mlp(spec.obs_dim, cfg["screening_hidden"], 1, slope).to(device)
         self.policy_opt = _rmsprop(self.policy.parameters(), cfg)
@@ -209,8 +233,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
             if d["action_noise"] > 0:
                 noise = np_rng.normal(0.0, d["action_noise"], size=action.shape).astype(np.float32)
                 action = torch.clamp(action + torch.as_tensor(noise, device=device),
-                                     agent.policy.act_center - agent.policy.act_scale,
-                                     agent.policy.act_center + agent.policy.act_scale)
+                                     -spec.action_bound, spec.action_bound)
             action_np = action.cpu().numpy()
             if not np.isfinite(action_np).all():
                 raise TrainingDiverged(f"{tag}: non-finite action at interaction "
@@ -237,9 +260,8 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     env.close()
     if log.rows[-1]["interactions"] != counters["interactions"]:
         log_row()
-    torch.save({"policy": agent.acting_policy().state_dict(), "obs_dim": spec.obs_dim,
-                "act_dim": spec.act_dim, "hidden": d["policy_hidden"], "leaky_slope": d["leaky_slope"]},
-               run_dir / "policy.pt")
+    save_deterministic_policy(run_dir / "policy.pt", agent.acting_policy(), d["policy_hidden"], d["leaky_slope"])
     log.finish()
     ckpt_path.unlink(missing_ok=True)
+
 
