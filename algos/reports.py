@@ -245,6 +245,18 @@ def update_readme(readme: Path | str = "README.md", experts_root: Path | str = "
     return new != text
 
 
+def final_table(preset: str) -> pd.DataFrame:
+    """Final PRR per task, ds and method: mean, min and max over seeds, and the interactions used."""
+    runs = load_runs(preset)
+    if runs.empty:
+        return pd.DataFrame(columns=["task", "ds", "algo", "n", "final_prr", "min", "max", "interactions"])
+    last = runs.groupby(["task", "ds", "algo", "seed"], sort=False).tail(1)
+    table = last.groupby(["task", "ds", "algo"], sort=False).agg(
+        n=("seed", "nunique"), final_prr=("prr", "mean"), min=("prr", "min"), max=("prr", "max"),
+        interactions=("interactions", "max"))
+    return table.reset_index()
+
+
 def _interactions_to(log: pd.DataFrame, level: float) -> float:
     hit = log[(log.prr >= level) & (log.interactions > 0)]
     return float(hit.interactions.iloc[0]) if not hit.empty else float("inf")
@@ -310,7 +322,8 @@ def _md(frame: pd.DataFrame) -> str:
 
 def write_tables(preset: str, out_dir: Path) -> dict[str, pd.DataFrame]:
     """Tables 1, 2 and the interactions table as CSV in ``out_dir``."""
-    tables = {"table1": table1(preset), "table2": table2(preset), "interactions": interactions_table(preset)}
+    tables = {"table1": table1(preset), "table2": table2(preset), "interactions": interactions_table(preset),
+              "final": final_table(preset)}
     for name, frame in tables.items():
         atomic_write_text(out_dir / f"{name}.csv", frame.to_csv(index=False))
     return tables
@@ -322,6 +335,7 @@ def paper_tables(preset: str, out: Path, tables_dir: Path) -> None:
     t1 = pd.read_csv(tables_dir / "table1.csv")
     t2 = pd.read_csv(tables_dir / "table2.csv")
     ti = pd.read_csv(tables_dir / "interactions.csv")
+    tf = pd.read_csv(tables_dir / "final.csv")
     deviations = "\n".join(f"- {d}" for d in cfg["deviations"])
     text = f"""# Measured numbers beside the paper's
 
@@ -342,6 +356,10 @@ different PRR levels (each method's own best), so it is not the paper's "time to
 performance"; read it together with `prr_gail` and `prr_ours`.
 
 {_md(t1)}
+## Final PRR of each method
+The last evaluation of each run (BC: its kept policy); mean, min and max over seeds.
+
+{_md(tf)}
 ## Beyond the paper: interactions to reach PRR 0.9 and 1.0
 Median over seeds with a 95% bootstrap interval; `inf` where a run never reached the level (then the
 median counts it as never), `reached_*` says how many seeds did.

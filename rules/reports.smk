@@ -45,6 +45,7 @@ rule tables:
         table1=f"{RESULTS}/table1.csv",
         table2=f"{RESULTS}/table2.csv",
         interactions=f"{RESULTS}/interactions.csv",
+        final=f"{RESULTS}/final.csv",
     params:
         preset=PRESET,
         out=output_folder,
