@@ -35,7 +35,10 @@ tasks:
     # near 400k steps (3600) and fell to 2114 by 1M in our first run (its log:
     # experts/hopper/training_log_first_1M_run.csv); the shorter budget saves the decline's CPU time.
     total_timesteps: 409600
-  walker2d: {}
+  walker2d:
+    # 2M steps (the zoo's 1M gave 4184.3, 76% of the paper's, its best chunk the last one); the best
+    # chunk is kept.
+    total_timesteps: 2000000
   ant:
     # Our change (not the zoo's): with std 1, Ant's control cost (0.5 |a|^2, about 2 a step with
     # clipped N(0, 1) actions) outweighs its healthy reward (1 a step), and our first run (zoo
