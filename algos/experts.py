@@ -117,7 +117,9 @@ def train_expert(task: str, out: Path | str, settings: dict, seed: int = 0, thre
     VecNormalize statistics are saved to ``out/checkpoint``. Rerunning after a kill continues from the
     last chunk (the environments restart from a seeded reset there, so a resumed expert is not bitwise
     the one an uninterrupted run gives; an uninterrupted run with the same seed and threads is). A
-    finished expert is left alone unless ``total_timesteps`` was raised, in which case it trains on.
+    finished expert is left alone unless ``total_timesteps`` was raised, in which case it trains on
+    from the kept expert (with model selection: the best chunk, rescored so that it competes with the
+    new chunks).
     """
     from sb3_contrib import TRPO
     from stable_baselines3.common.logger import Logger
@@ -144,6 +146,8 @@ def train_expert(task: str, out: Path | str, settings: dict, seed: int = 0, thre
             return out
         log.truncate_after(model.num_timesteps)
         print(f"[expert {task}] resuming at {model.num_timesteps} steps")
+        if source == out and settings["select_episodes"]:  # the kept expert competes with the new chunks
+            _keep_if_best(task, model, venv, ckpt, settings, out / SELECTION_FILE)
     else:
         log.truncate_after(0)
         venv = VecNormalize(_vec_env(task, settings["n_envs"], seed))

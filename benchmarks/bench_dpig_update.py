@@ -4,6 +4,8 @@ For each width it prints the FLOPs of one update counted from the layer sizes, t
 matrix product of the update timed on its own, at its own shape, in this run), the measured time of
 ``DPIG.update``, the plain literal Algorithm 1 of
 ``tests/plain_dpig.py``, utilisation = floor / measured, and the speed-up over the plain update.
+Then (CPU, one thread), at the paper's widths, where the time of one update goes (torch.profiler's self CPU time):
+the matrix products as they run inside the update, the optimiser kernels, and everything else.
 
     python -m benchmarks.bench_dpig_update [--threads 1] [--device cpu] [--repeats 10] [--rounds 5]
 """
@@ -93,6 +95,31 @@ def measure(agent: DPIG, rounds: int, repeats: int, device: str) -> tuple[float,
     return tuple(min(column) for column in zip(*times))
 
 
+PRODUCTS = ("aten::mm", "aten::addmm")
+OPTIMISER = ("aten::_fused_adam_",)
+
+
+def breakdown(agent: DPIG, updates: int) -> dict[str, float]:
+    """Self CPU seconds per update of the matrix products, the optimiser kernels and the rest.
+
+    The profiler adds its own per-operation cost, which lands in "everything else"; the
+    ``profiled total`` row shows how much.
+    """
+    from torch.profiler import ProfilerActivity, profile
+
+    for _ in range(3):
+        agent.update()
+    with profile(activities=[ProfilerActivity.CPU]) as prof:
+        for _ in range(updates):
+            agent.update()
+    self_s = {e.key: e.self_cpu_time_total / 1e6 / updates for e in prof.key_averages()}
+    products = sum(t for k, t in self_s.items() if k in PRODUCTS)
+    optimiser = sum(t for k, t in self_s.items() if k in OPTIMISER)
+    total = sum(self_s.values())
+    return {"matrix products (in the update)": products, "optimiser kernels": optimiser,
+            "everything else": total - products - optimiser, "profiled total": total}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--threads", type=int, default=1)
@@ -104,17 +131,23 @@ def main() -> None:
     print(f"device {args.device}, torch threads {args.threads}, torch {torch.__version__}")
     print(f"{'widths':<22}{'GFLOP':>7}{'floor ms':>10}{'GFLOP/s':>9}{'fast ms':>9}{'plain ms':>10}"
           f"{'util':>7}{'x plain':>9}{'updates/s':>11}")
-    headline = None
+    agents, times = {}, {}
     for preset, label in (("paper", "paper (RN/SSN 2x1000)"), ("laptop", "laptop (RN/SSN 2x256)")):
-        agent = make_agent(preset, "hopper", args.device)
+        agents[preset] = agent = make_agent(preset, "hopper", args.device)
         flops = sum(2.0 * m * k * n for m, k, n in gemm_shapes(agent))
-        floor, fast, plain = measure(agent, args.rounds, args.repeats, args.device)
+        times[preset] = floor, fast, plain = measure(agent, args.rounds, args.repeats, args.device)
         print(f"{label:<22}{flops / 1e9:7.3f}{floor * 1e3:10.2f}{flops / floor / 1e9:9.1f}{fast * 1e3:9.2f}"
               f"{plain * 1e3:10.2f}{floor / fast:7.2f}{plain / fast:9.2f}{1 / fast:11.1f}")
-        if preset == "paper":
-            headline = (floor / fast, plain / fast, 1 / fast)
-    print(f"\nheadline (paper widths): utilisation {headline[0]:.0%} of the FLOP floor, "
-          f"{headline[1]:.2f}x the plain Algorithm 1, {headline[2]:.1f} updates/s")
+    floor, fast, plain = times["paper"]
+    if args.device == "cpu" and args.threads == 1:  # the profiler sums CPU time over threads
+        parts = breakdown(agents["paper"], 4 * args.repeats)
+        print(f"\nwhere one update's time goes at the paper's widths (profiled; unprofiled {fast * 1e3:.2f} ms)")
+        for name, seconds in parts.items():
+            print(f"  {name:<34}{seconds * 1e3:8.2f} ms")
+        products = parts["matrix products (in the update)"]
+        print(f"  {'in-update products / their floor':<34}{products / floor:8.2f}")
+    print(f"\nheadline (paper widths): utilisation {floor / fast:.0%} of the FLOP floor, "
+          f"{plain / fast:.2f}x the plain Algorithm 1, {1 / fast:.1f} updates/s")
 
 
 if __name__ == "__main__":

@@ -145,7 +145,8 @@ def test_same_seed_trains_the_same_expert(experts_root, tmp_path):
 def test_killed_expert_training_resumes_from_its_last_chunk(tmp_path, monkeypatch):
     from sb3_contrib import TRPO
 
-    from algos.experts import expert_settings, train_expert
+    from algos import experts
+    from algos.experts import SELECTION_FILE, expert_settings, train_expert
     from tests.conftest import TINY_TRPO
 
     original, calls = TRPO.learn, {"n": 0}
@@ -166,6 +167,12 @@ def test_killed_expert_training_resumes_from_its_last_chunk(tmp_path, monkeypatc
     rows = (tmp_path / "e" / LOG_FILE).read_text().splitlines()[1:]
     assert [int(r.split(",")[0]) for r in rows] == [512, 1024]
     assert load_expert(tmp_path / "e").model.num_timesteps == 1024
-    # a raised budget extends the finished expert
-    train_expert("reacher", tmp_path / "e", {**settings, "total_timesteps": 1536})
-    assert load_expert(tmp_path / "e").model.num_timesteps == 1536
+    # A raised budget extends the finished expert, and the kept chunk still competes with the new
+    # ones: scores that fall with every call make the kept chunk (scored first) the best.
+    kept = load_expert(tmp_path / "e").model.num_timesteps
+    falling = iter(range(100))
+    monkeypatch.setattr(experts, "rollout_returns", lambda *args, **kwargs: [-float(next(falling))])
+    train_expert("reacher", tmp_path / "e", {**settings, "total_timesteps": 2048})
+    rows = [r.split(",") for r in (tmp_path / "e" / SELECTION_FILE).read_text().splitlines()[1:]]
+    assert [int(t) for t, _ in rows] == sorted({512, kept, 1536, 2048})
+    assert load_expert(tmp_path / "e").model.num_timesteps == kept
