@@ -1,0 +1,44 @@
+algo: ours
+task: hopper
+env_id: Hopper-v5
+ds: 4
+seed: 0
+preset: laptop
+experts_root: experts
+deviations:
+- Gymnasium -v5 tasks instead of Gym -v1 (observation sizes differ for Reacher)
+- leaky ReLU slope 0.01 (not given in the paper); biases initialised to zero, weights
+  Xavier uniform
+- PyTorch RMSProp (mean square starts at 0, eps outside the root) instead of TensorFlow's
+- reward and screening nets 2x256 instead of 2x1000 (to fit a 2-core budget)
+- Ours stops at max_interactions (Reacher 20k, Hopper 30k) instead of M = 2000 episodes
+- 'GAIL: 5,000 pairs per TRPO iteration (not 50,000), 60 iterations (300k pairs),
+  critic 5 epochs of batch 1000'
+- 'MGAIL: 25 iterations of 2,000 real steps (50k interactions)'
+eval_every: 2000
+eval_episodes: 5
+eval_seed: 900000
+device: cpu
+dpig:
+  policy_hidden:
+  - 100
+  - 100
+  reward_hidden:
+  - 256
+  - 256
+  screening_hidden:
+  - 256
+  - 256
+  leaky_slope: 0.2
+  lr: 0.0001
+  rms_decay: 0.99
+  rms_eps: 1.0e-10
+  batch_size: 64
+  buffer_size: 500000
+  ssf_eps: 0.01
+  action_noise: 0.0
+  obs_norm: none
+  episodes: 2000
+  max_interactions: 30000
+  checkpoint_every: 10000
+threads: 1
