@@ -173,14 +173,26 @@ class DPIG:
             getattr(self, name).load_state_dict(value)
 
 
+def max_interactions(cfg: dict) -> int:
+    """The run's budget: ``max_interactions``, or M episodes of the task's full length."""
+    d = cfg["dpig"]
+    return d["max_interactions"] or d["episodes"] * get_task(cfg["task"]).max_episode_steps
+
+
+def build_agent(cfg: dict, dataset: Dataset) -> DPIG:
+    """The run's fresh networks, optimisers and buffers (a checkpoint's state loads into them)."""
+    expert_states, expert_actions = dataset.states_actions()
+    d = cfg["dpig"]
+    return DPIG(d, cfg["algo"], cfg["task"], expert_states, expert_actions,
+                min(d["buffer_size"], max_interactions(cfg)), torch.device(cfg["device"]), cfg["seed"])
+
+
 def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None:
     """Run Algorithm 1 for ``cfg`` into ``run_dir`` (resuming from its checkpoint if there is one)."""
     d, task, algo, seed = cfg["dpig"], cfg["task"], cfg["algo"], cfg["seed"]
     spec, device = get_task(task), torch.device(cfg["device"])
-    max_interactions = d["max_interactions"] or d["episodes"] * spec.max_episode_steps
-    expert_states, expert_actions = dataset.states_actions()
-    agent = DPIG(d, algo, task, expert_states, expert_actions,
-                 min(d["buffer_size"], max_interactions), device, seed)
+    budget = max_interactions(cfg)
+    agent = build_agent(cfg, dataset)
     np_rng = np.random.default_rng(seed)
     ckpt_path = run_dir / "checkpoint.pt"
     counters = {"interactions": 0, "episodes": 0, "updates": 0}
@@ -225,10 +237,10 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
         log_row()
     env = make_env(task)
     last_ckpt = counters["interactions"]
-    while counters["episodes"] < d["episodes"] and counters["interactions"] < max_interactions:
+    while counters["episodes"] < d["episodes"] and counters["interactions"] < budget:
         obs, _ = env.reset(seed=seed * 1_000_000 + TRAIN_SEED_OFFSET + counters["episodes"])
         done = False
-        while not done and counters["interactions"] < max_interactions:
+        while not done and counters["interactions"] < budget:
             state, action = agent.act(obs)
             if d["action_noise"] > 0:
                 noise = np_rng.normal(0.0, d["action_noise"], size=action.shape).astype(np.float32)

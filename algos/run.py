@@ -61,6 +61,7 @@ def run(algo: str, task: str, ds: int, seed: int, preset: str, out: Path | None 
     performance = read_performance(Path(cfg["experts_root"]) / task)
     dataset = load_dataset(dataset_path(cfg["experts_root"], task), task, ds)
     torch.set_num_threads(threads)
+    torch.set_flush_denormal(cfg["flush_denormal"])
     importlib.import_module(MODULES[SECTION[algo]]).train(cfg, out, dataset, performance)
     return out
 

@@ -38,12 +38,17 @@ properties:
   common:
     type: object
     additionalProperties: false
-    required: [eval_every, eval_episodes, eval_seed, device]
+    required: [eval_every, eval_episodes, eval_seed, device, flush_denormal]
     properties:
       eval_every: {$ref: "#/definitions/posint", description: "interactions between evaluations"}
       eval_episodes: {$ref: "#/definitions/posint"}
       eval_seed: {type: integer, minimum: 0, description: "evaluation episode i resets with eval_seed + i"}
       device: {enum: [cpu, cuda]}
+      flush_denormal:
+        type: boolean
+        description: >-
+          treat float32 values below 1.2e-38 as 0 in training (torch.set_flush_denormal); on CPUs,
+          arithmetic on such values is many times slower, and DPIG's nets produce them
   dpig:
     type: object
     additionalProperties: false

@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 import torch
 import torch.nn.functional as F
+import yaml
 
 from algos.common import TIMING_COLUMNS
 from algos.config import run_config
@@ -161,6 +162,17 @@ def test_run_directory_and_log_columns(experts_root, tmp_path):
     assert (log["updates"] == log["interactions"]).all()
     assert log["episodes"].tolist() == [0, 2, 4, 6]  # Reacher episodes are 50 steps
     assert log["cpu_time_s"].is_monotonic_increasing
+
+
+@pytest.mark.parametrize("flush", [True, False])
+def test_run_flushes_denormals_as_its_config_says(experts_root, tmp_path, flush):
+    out = _run(experts_root, tmp_path, f"flush{flush}", extra=[f"common.flush_denormal={str(flush).lower()}"])
+    try:
+        assert yaml.safe_load((out / "config.yaml").read_text())["flush_denormal"] is flush
+        denormal = torch.tensor([1e-39])  # below float32's smallest normal number, 1.18e-38
+        assert ((denormal * 1.0).item() == 0.0) is flush
+    finally:
+        torch.set_flush_denormal(False)
 
 
 def test_same_seed_gives_identical_log(experts_root, tmp_path):

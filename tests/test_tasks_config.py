@@ -46,6 +46,7 @@ def test_paper_preset_is_the_papers_settings():
     (("laptop", "ours", "hopper", 4, 0, ["dpig.max_interactions=-5"]), "dpig.max_interactions"),
     (("laptop", "ours", "hopper", 4, 0, ["dpig.obs_norm=zscore"]), "dpig.obs_norm"),
     (("laptop", "ours", "hopper", 4, 0, ["dpig.colour=1"]), "unknown key 'colour'"),
+    (("laptop", "ours", "hopper", 4, 0, ["common.flush_denormal=sometimes"]), "common.flush_denormal"),
     (("laptop", "ours", "hopper", 4, 0, ["dpig.lr"]), "not KEY=VALUE"),
     (("nosuch", "ours", "hopper", 4, 0, []), "known presets: laptop, paper, smoke"),
 ])

@@ -20,6 +20,7 @@ common:
   eval_episodes: 10
   eval_seed: 900000
   device: cpu
+  flush_denormal: true
 dpig:
   policy_hidden: [100, 100]
   reward_hidden: [1000, 1000]

@@ -19,6 +19,7 @@ common:
   eval_episodes: 2
   eval_seed: 900000
   device: cpu
+  flush_denormal: true
 dpig:
   policy_hidden: [16, 16]
   reward_hidden: [32, 32]

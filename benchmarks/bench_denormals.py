@@ -1,0 +1,58 @@
+"""Denormal floats: DPIG updates from a real run's checkpoint with and without flushing them to zero.
+
+Float32 values below 1.2e-38 (denormals) make CPU arithmetic many times slower. DPIG produces them
+once R and V separate expert and learner data well (the gradients of their saturated sigmoids), so a
+fresh agent (as in ``bench_dpig_update``) does not show the cost; a checkpoint of a real run does.
+Runs therefore set ``torch.set_flush_denormal`` from the preset's ``common.flush_denormal`` (true in
+every preset, as TensorFlow's CPU thread pools do by default). Give the ``checkpoint.pt`` that a
+paper-width run writes while it trains, for example after 5,000 interactions of
+
+    python -m algos run --algo ours --task hopper --ds 4 --preset paper --set dpig.checkpoint_every=5000 ...
+    python -m benchmarks.bench_denormals --checkpoint results/.../checkpoint.pt
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import torch
+import yaml
+
+from algos.datasets import load_dataset
+from algos.dpig import build_agent
+from algos.run import dataset_path
+from benchmarks.bench_dpig_update import time_it
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--checkpoint", required=True, type=Path,
+                        help="a DPIG run's checkpoint.pt (its config.yaml beside it)")
+    parser.add_argument("--repeats", type=int, default=10)
+    parser.add_argument("--rounds", type=int, default=3, help="interleaved rounds; the best is kept")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    cfg = yaml.safe_load((args.checkpoint.parent / "config.yaml").read_text())
+    cfg["device"] = "cpu"
+    dataset = load_dataset(dataset_path(cfg["experts_root"], cfg["task"]), cfg["task"], cfg["ds"])
+    agent = build_agent(cfg, dataset)
+    state = torch.load(args.checkpoint, weights_only=False)
+    agent.load_state_dict(state["agent"])
+    print(f"{args.checkpoint} ({cfg['algo']} {cfg['task']} ds{cfg['ds']}): "
+          f"{state['counters']['interactions']} interactions, torch threads 1")
+    times = {False: [], True: []}
+    for _ in range(args.rounds):
+        for flush in (False, True):
+            torch.set_flush_denormal(flush)
+            agent.load_state_dict(state["agent"])  # every block starts from the checkpoint's state
+            times[flush].append(time_it(agent.update, args.repeats, "cpu"))
+    torch.set_flush_denormal(False)
+    keep, flush = min(times[False]), min(times[True])
+    print(f"denormals kept   : {keep * 1e3:8.2f} ms per update")
+    print(f"denormals flushed: {flush * 1e3:8.2f} ms per update")
+    print(f"\nheadline: flushing denormals makes the update {keep / flush:.2f}x faster")
+
+
+if __name__ == "__main__":
+    main()
