@@ -5,7 +5,8 @@ from __future__ import annotations
 import csv
 import io
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -192,6 +193,17 @@ def evaluate(task: str, policy: nn.Module, episodes: int, seed: int, device: tor
     returns = rollout_returns(task, module_actor(policy, device), episodes, seed)
     policy.train(was_training)
     return returns
+
+
+@contextmanager
+def float_mode(flush_denormal: bool) -> Iterator[None]:
+    """Inside the block, float values below 1.2e-38 are (or are not) flushed to zero: in torch and,
+    since the flag is the CPU thread's, in MuJoCo and NumPy too. Outside it, they are kept."""
+    torch.set_flush_denormal(flush_denormal)
+    try:
+        yield
+    finally:
+        torch.set_flush_denormal(False)
 
 
 def prr(return_mean: float, performance: dict) -> float:

@@ -14,7 +14,7 @@ import pandas as pd
 import torch
 import yaml
 
-from algos.common import prr
+from algos.common import float_mode, prr
 from algos.config import SECTION, ConfigError, run_config
 from algos.datasets import load_dataset
 from algos.experts import read_performance, rollout_returns
@@ -61,8 +61,8 @@ def run(algo: str, task: str, ds: int, seed: int, preset: str, out: Path | None 
     performance = read_performance(Path(cfg["experts_root"]) / task)
     dataset = load_dataset(dataset_path(cfg["experts_root"], task), task, ds)
     torch.set_num_threads(threads)
-    torch.set_flush_denormal(cfg["flush_denormal"])
-    importlib.import_module(MODULES[SECTION[algo]]).train(cfg, out, dataset, performance)
+    with float_mode(cfg["flush_denormal"]):
+        importlib.import_module(MODULES[SECTION[algo]]).train(cfg, out, dataset, performance)
     return out
 
 
@@ -84,7 +84,8 @@ def evaluate_run(out: Path, episodes: int | None = None, seed: int | None = None
     """
     act, cfg = load_policy(out)
     episodes, seed = episodes or cfg["eval_episodes"], cfg["eval_seed"] if seed is None else seed
-    returns = rollout_returns(cfg["task"], act, episodes, seed)
+    with float_mode(cfg.get("flush_denormal", False)):  # runs from before the setting kept denormals
+        returns = rollout_returns(cfg["task"], act, episodes, seed)
     performance = read_performance(Path(cfg["experts_root"]) / cfg["task"])
     last = pd.read_csv(Path(out) / "log.csv").iloc[-1]
     mean = float(np.mean(returns))

@@ -164,15 +164,23 @@ def test_run_directory_and_log_columns(experts_root, tmp_path):
     assert log["cpu_time_s"].is_monotonic_increasing
 
 
+def _flushes_denormals() -> bool:
+    return (torch.tensor([1e-39]) * 1.0).item() == 0.0  # 1e-39 is below float32's smallest normal
+
+
 @pytest.mark.parametrize("flush", [True, False])
-def test_run_flushes_denormals_as_its_config_says(experts_root, tmp_path, flush):
-    out = _run(experts_root, tmp_path, f"flush{flush}", extra=[f"common.flush_denormal={str(flush).lower()}"])
-    try:
-        assert yaml.safe_load((out / "config.yaml").read_text())["flush_denormal"] is flush
-        denormal = torch.tensor([1e-39])  # below float32's smallest normal number, 1.18e-38
-        assert ((denormal * 1.0).item() == 0.0) is flush
-    finally:
-        torch.set_flush_denormal(False)
+def test_training_and_evaluation_use_the_run_float_mode(experts_root, tmp_path, monkeypatch, flush):
+    import algos.dpig
+    import algos.run
+
+    out = _run(experts_root, tmp_path, "a", extra=[f"common.flush_denormal={str(flush).lower()}"])
+    assert yaml.safe_load((out / "config.yaml").read_text())["flush_denormal"] is flush
+    seen = []
+    monkeypatch.setattr(algos.dpig, "train", lambda *args: seen.append(_flushes_denormals()))
+    _run(experts_root, tmp_path, "b", extra=[f"common.flush_denormal={str(flush).lower()}"])
+    monkeypatch.setattr(algos.run, "rollout_returns", lambda *args: seen.append(_flushes_denormals()) or [0.0])
+    algos.run.evaluate_run(out)
+    assert seen == [flush, flush] and not _flushes_denormals()
 
 
 def test_same_seed_gives_identical_log(experts_root, tmp_path):
