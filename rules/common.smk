@@ -1,9 +1,34 @@
 # The preset, the grid and the paths every rule file uses.
 import os
+import subprocess
+import time
 
 from algos.config import load_preset
 from algos.tasks import get_task
 
+
+
+def settle_committed_file_times():
+    """On a checkout's first use (no .snakemake/ yet), give every file git tracks the same time.
+
+    git does not keep file times, so a fresh clone's files carry their checkout order, and Snakemake
+    9 reruns a job whose input is newer than its output whatever --rerun-triggers says: a clone
+    would re-evaluate the committed experts and retrain every committed run. One time for all of
+    them makes the committed experts and results count as up to date; later changes count as usual.
+    """
+    if os.path.exists(".snakemake"):
+        return
+    try:
+        listed = subprocess.run(["git", "ls-files", "-z"], capture_output=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return  # not a git checkout
+    now = time.time()
+    for name in filter(None, listed.decode().split("\0")):
+        if os.path.isfile(name):
+            os.utime(name, (now, now))
+
+
+settle_committed_file_times()
 PRESET = config["preset"]
 P = load_preset(PRESET)  # validated by algos.config against config/schema.yaml ...
 validate(P, "../config/schema.yaml")  # ... and by Snakemake's validate, before any job starts

@@ -5,7 +5,8 @@
 rule run:
     input:
         perf=f"{EXPERTS}/{{task}}/performance.json",
-        demos=f"{EXPERTS}/{{task}}/demos.npz",
+        # a regenerated dataset has the same bytes, so its new file time is no reason to rerun
+        demos=ancient(f"{EXPERTS}/{{task}}/demos.npz"),
     output:
         ensure(f"{RESULTS}/{{task}}/ds{{ds}}/{{algo}}/seed{{seed}}/log.csv", non_empty=True),
     params:

@@ -91,3 +91,13 @@ def test_conda_env_pins_are_pyprojects():
     env = yaml.safe_load((REPO / "envs" / "dpig.yaml").read_text())
     pip = next(d["pip"] for d in env["dependencies"] if isinstance(d, dict))
     assert pip == pins
+
+
+def test_a_fresh_clone_keeps_the_committed_experts_and_results(tmp_path):
+    """git gives a clone's files their checkout order as times; the workflow must not take the
+    committed experts and runs for outdated (it would retrain the whole grid)."""
+    if not (REPO / ".git").exists():
+        pytest.skip("not a git checkout")
+    subprocess.run(["git", "clone", "--quiet", str(REPO), str(tmp_path / "clone")], check=True)
+    result = _snakemake(tmp_path / "clone", "-n", "--cores", "2", "all")
+    assert "Nothing to be done" in result.stdout + result.stderr, result.stdout[-3000:]

@@ -4,5 +4,6 @@ keep-going: true
 rerun-incomplete: true
 printshellcmds: true
 # Committed experts and results are kept on a fresh clone: git does not keep file times, so the
-# mtime trigger would call them outdated. Force a recomputation with --forceall or --forcerun RULE.
+# workflow gives all committed files one time on a checkout's first use (rules/common.smk), and
+# the mtime trigger is off. Force a recomputation with --forceall or --forcerun RULE.
 rerun-triggers: [input, params, software-env, code]
