@@ -30,6 +30,9 @@ tasks:
     select_episodes: 0
   halfcheetah:
     target_kl: 0.04          # zoo
+    # 2M steps (the zoo's 1M gave 2960.5, 72% of the paper's, its best chunk the last one); the
+    # training goes on from the 1M expert, which stays a candidate, and the best chunk is kept.
+    total_timesteps: 2000000
   hopper:
     # 4 chunks (409,600 steps) instead of the zoo's 1M: with seed 0 the deterministic return peaked
     # near 400k steps (3600) and fell to 2114 by 1M in our first run (its log:

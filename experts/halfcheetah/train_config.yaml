@@ -5,6 +5,7 @@ chunk_timesteps: 102400
 gae_lambda: 0.95
 gamma: 0.99
 learning_rate: 0.001
+log_std_init: 0.0
 n_critic_updates: 20
 n_envs: 2
 n_steps: 1024
@@ -17,4 +18,4 @@ select_seed: 50000
 target_kl: 0.04
 task: halfcheetah
 threads: 1
-total_timesteps: 1000000
+total_timesteps: 2000000

@@ -15,6 +15,7 @@ eval_every: 5000
 eval_episodes: 10
 eval_seed: 900000
 device: cpu
+flush_denormal: true
 dpig:
   policy_hidden:
   - 100
