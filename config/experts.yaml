@@ -52,7 +52,11 @@ tasks:
     # chunk is kept, so the extra budget can only help the selection score).
     total_timesteps: 2000000
   humanoid:
-    total_timesteps: 2000000 # zoo trains Humanoid for 2M steps
+    # 3M steps (the zoo's 2M gave 4883.2, 47% of the paper's, with the selection scores still
+    # climbing: 2569 at 1.43M, 5133 at 1.95M); training goes on from the 2M expert, which stays a
+    # candidate, and the best chunk is kept. Outcome: the scores levelled off near 5000 after 2M,
+    # and the kept chunk (2,252,800) scores 4884.9, as the 2M expert did.
+    total_timesteps: 3000000
 # How experts are evaluated and how datasets are sampled (same mode for both).
 evaluation:
   deterministic: true        # the expert acts with its mean action, for performance.json and datasets

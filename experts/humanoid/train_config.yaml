@@ -18,4 +18,4 @@ select_seed: 50000
 target_kl: 0.01
 task: humanoid
 threads: 1
-total_timesteps: 2000000
+total_timesteps: 3000000
