@@ -7,7 +7,6 @@ from algos.config import load_preset
 from algos.tasks import get_task
 
 
-
 def settle_committed_file_times():
     """On a checkout's first use (no .snakemake/ yet), give every file git tracks the same time.
 
