@@ -19,6 +19,7 @@ from pathlib import Path
 import torch
 import yaml
 
+from algos.common import float_mode
 from algos.datasets import load_dataset
 from algos.dpig import build_agent
 from algos.run import dataset_path
@@ -38,16 +39,14 @@ def main() -> None:
     dataset = load_dataset(dataset_path(cfg["experts_root"], cfg["task"]), cfg["task"], cfg["ds"])
     agent = build_agent(cfg, dataset)
     state = torch.load(args.checkpoint, weights_only=False)
-    agent.load_state_dict(state["agent"])
     print(f"{args.checkpoint} ({cfg['algo']} {cfg['task']} ds{cfg['ds']}): "
           f"{state['counters']['interactions']} interactions, torch threads 1")
     times = {False: [], True: []}
     for _ in range(args.rounds):
         for flush in (False, True):
-            torch.set_flush_denormal(flush)
             agent.load_state_dict(state["agent"])  # every block starts from the checkpoint's state
-            times[flush].append(time_it(agent.update, args.repeats, "cpu"))
-    torch.set_flush_denormal(False)
+            with float_mode(flush):
+                times[flush].append(time_it(agent.update, args.repeats, "cpu"))
     keep, flush = min(times[False]), min(times[True])
     print(f"denormals kept   : {keep * 1e3:8.2f} ms per update")
     print(f"denormals flushed: {flush * 1e3:8.2f} ms per update")
