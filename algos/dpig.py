@@ -65,6 +65,56 @@ class RMSprop(torch.optim.Adam):
         return super().step(closure)
 
 
+class LogitNet:
+    """Forward and backward passes of an ``mlp`` that outputs one logit (R or V), written by hand.
+
+    What autograd would compute, with less work per update: the weight gradients are written into
+    the parameters' preallocated ``.grad`` (autograd allocates them anew each step), activations are
+    computed in place, and only the gradients a step needs are computed.
+    ``tests/test_dpig.py`` checks both passes against autograd.
+    """
+
+    def __init__(self, net: nn.Sequential, leaky_slope: float):
+        self.linears = [m for m in net if isinstance(m, nn.Linear)]
+        self.slope = leaky_slope
+        for p in net.parameters():
+            p.grad = torch.zeros_like(p)
+
+    @torch.no_grad()
+    def forward(self, x: torch.Tensor) -> list[torch.Tensor]:
+        """The input (rows, in) and each layer's output; the last is the logit, (rows, 1)."""
+        outputs = [x]
+        for i, linear in enumerate(self.linears):
+            y = torch.addmm(linear.bias, outputs[-1], linear.weight.t())
+            outputs.append(F.leaky_relu_(y, self.slope) if i < len(self.linears) - 1 else y)
+        return outputs
+
+    @torch.no_grad()
+    def backward(self, grad_logit: torch.Tensor, outputs: list[torch.Tensor], weight_grads: bool = True,
+                 input_cols: slice | None = None) -> torch.Tensor | None:
+        """Backpropagate ``grad_logit`` (rows, 1) through the pass that gave ``outputs``.
+
+        :param weight_grads: overwrite each parameter's ``.grad`` with its gradient.
+        :param input_cols: return the gradient in these columns of the input, (rows, len); else None.
+        """
+        grad = grad_logit
+        for i in range(len(self.linears) - 1, 0, -1):
+            if weight_grads:
+                self._write_grads(self.linears[i], grad, outputs[i])
+            # outputs[i] = leaky_relu(y) has the sign of y, so the slope is read off the output
+            grad = torch.ops.aten.leaky_relu_backward(grad @ self.linears[i].weight, outputs[i],
+                                                     self.slope, True)
+        first = self.linears[0]
+        if weight_grads:
+            self._write_grads(first, grad, outputs[0])
+        return None if input_cols is None else grad @ first.weight[:, input_cols]
+
+    @staticmethod
+    def _write_grads(linear: nn.Linear, grad_out: torch.Tensor, x: torch.Tensor) -> None:
+        torch.mm(grad_out.t(), x, out=linear.weight.grad)
+        torch.sum(grad_out, 0, out=linear.bias.grad)
+
+
 def _rmsprop(params, cfg: dict) -> RMSprop:
     return RMSprop(params, lr=cfg["lr"], alpha=cfg["rms_decay"], eps=cfg["rms_eps"])
 
@@ -100,6 +150,9 @@ class DPIG:
         self.generator = torch.Generator(device=device)
         self.generator.manual_seed(seed)
         self.use_ssf = algo == "ours"  # VARIANT: Ours\SSF and Ours\int use v = 1
+        self.reward, self.screening = LogitNet(self.reward_net, slope), LogitNet(self.screening_net, slope)
+        n = cfg["batch_size"]  # -1 on the n expert rows, +1 on the n learner rows of the R and V steps
+        self.label_sign = torch.cat([-torch.ones(n, 1), torch.ones(n, 1)]).to(device)
 
     # Algorithm 1, line 8 ------------------------------------------------------------------------
     @torch.no_grad()
@@ -139,29 +192,50 @@ class DPIG:
         i_b = self.buffer.sample_indices(n, self.generator)
         s_e, a_e = self.expert_states[i_e], self.expert_actions[i_e]
         s_b, a_b = self.buffer.states[i_b], self.buffer.actions[i_b]
-        # Lines 13-15: ascend K_r (Eq. 9) and K_v (Eq. 10); log sigmoid(x) = -softplus(-x) and
-        # log(1 - sigmoid(x)) = -softplus(x). One forward pass per net over expert and learner rows.
-        r_logit = self.reward_net(torch.cat([torch.cat([s_e, a_e], 1), torch.cat([s_b, a_b], 1)]))
-        reward_loss = F.softplus(-r_logit[:n]).mean() + F.softplus(r_logit[n:]).mean()
-        v_logit = self.screening_net(torch.cat([s_e, s_b]))
-        screening_loss = F.softplus(-v_logit[:n]).mean() + F.softplus(v_logit[n:]).mean()
-        self.reward_opt.zero_grad(set_to_none=True)
-        self.screening_opt.zero_grad(set_to_none=True)
-        (reward_loss + screening_loss).backward()  # the two nets share no parameters
+        # Lines 13-15: ascend K_r (Eq. 9) and K_v (Eq. 10), one pass per net over expert and learner rows.
+        reward_loss = self._discriminator_grads(
+            self.reward, torch.cat([torch.cat([s_e, a_e], 1), torch.cat([s_b, a_b], 1)]))
+        screening_loss = self._discriminator_grads(self.screening, torch.cat([s_e, s_b]))
         self.reward_opt.step()
         self.screening_opt.step()
         # Lines 16-18: DPIG with the updated R and V (Eq. 11).
         s_k = self.sample_policy_states(n)
         v = self.ssf_weight(s_k)
-        log_r = -F.softplus(-self.reward_net(torch.cat([s_k, self.policy(s_k)], 1)).squeeze(-1))
-        policy_loss = -(v * log_r).mean()
-        params = list(self.policy.parameters())
-        # Only the policy's gradient is computed: R's parameters get none from this step.
-        for p, g in zip(params, torch.autograd.grad(policy_loss, params)):
-            p.grad = g
+        action = self.policy(s_k)
+        policy_loss, grad_action = self._policy_loss_grad(s_k, action.detach(), v)
+        self.policy_opt.zero_grad(set_to_none=True)
+        action.backward(grad_action)  # the chain rule of line 18 into the policy's parameters
         self.policy_opt.step()
-        return torch.stack([reward_loss.detach(), screening_loss.detach(), policy_loss.detach(),
-                            v.mean()])
+        return torch.stack([reward_loss, screening_loss, policy_loss, v.mean()])
+
+    @torch.no_grad()
+    def _discriminator_grads(self, net: LogitNet, x: torch.Tensor) -> torch.Tensor:
+        """Write the gradient of -K (Eq. 9 or 10) into ``net``'s .grad; return -K.
+
+        ``x``: (2N, in) with the N expert rows first. With logits z, -K = mean_E softplus(-z) +
+        mean_beta softplus(z) (log sigmoid(z) = -softplus(-z), log(1 - sigmoid(z)) = -softplus(z)),
+        i.e. sum softplus(sign z) / N with sign = -1 on expert rows and +1 on learner rows, whose
+        gradient is sign sigmoid(sign z) / N.
+        """
+        n, sign = len(x) // 2, self.label_sign
+        outputs = net.forward(x)
+        signed_logit = sign * outputs[-1]
+        net.backward(torch.sigmoid(signed_logit).mul_(sign).div_(n), outputs)
+        return F.softplus(signed_logit).sum() / n
+
+    @torch.no_grad()
+    def _policy_loss_grad(self, s_k: torch.Tensor, action: torch.Tensor,
+                          v: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """-K_mu = -mean v log R(s_k, a) at a = mu(s_k) and its gradient in a, (N, act_dim).
+
+        Only the gradient in a is computed: R's parameters get none from this step.
+        """
+        outputs = self.reward.forward(torch.cat([s_k, action], 1))
+        logit = outputs[-1].squeeze(-1)
+        loss = (v * F.softplus(-logit)).mean()  # -log sigmoid(z) = softplus(-z)
+        grad_logit = torch.sigmoid(-logit).mul_(v).div_(-len(v))  # d loss / dz
+        return loss, self.reward.backward(grad_logit[:, None], outputs, weight_grads=False,
+                                          input_cols=slice(s_k.shape[1], None))
 
     def state_dict(self) -> dict:
         return {name: getattr(self, name).state_dict() for name in (

@@ -11,7 +11,8 @@ import yaml
 
 from algos.common import TIMING_COLUMNS
 from algos.config import run_config
-from algos.dpig import DPIG, TrainingDiverged
+from algos.common import mlp
+from algos.dpig import DPIG, LogitNet, TrainingDiverged
 from algos.run import run
 
 TINY = {"policy_hidden": [8, 8], "reward_hidden": [16, 16], "screening_hidden": [16, 16],
@@ -83,6 +84,30 @@ def test_dpig_gradient_matches_finite_differences():
             fd[idx] = (up - down) / (2 * h)
     assert fd.abs().max() > 1e-4
     torch.testing.assert_close(chain, fd, rtol=1e-5, atol=1e-9)
+
+
+@pytest.mark.parametrize("slope", [0.0, 0.01, 0.2])
+def test_hand_written_passes_equal_autograd(slope):
+    """LogitNet's weight gradients and input gradient equal autograd's, and overwrite old .grad."""
+    torch.manual_seed(0)
+    net = mlp(7, [32, 16], 1, slope).double()
+    x, grad_logit = torch.randn(40, 7, dtype=torch.float64), torch.randn(40, 1, dtype=torch.float64)
+    x_ref = x.clone().requires_grad_(True)
+    (net(x_ref) * grad_logit).sum().backward()
+    expected = [p.grad.clone() for p in net.parameters()]
+    fast = LogitNet(net, slope)  # zeroes .grad; backward must overwrite, not add
+    for p in net.parameters():
+        p.grad.fill_(3.0)
+    outputs = fast.forward(x)
+    torch.testing.assert_close(outputs[-1], net(x).detach())
+    grad_x = fast.backward(grad_logit, outputs, input_cols=slice(4, None))
+    for p, g in zip(net.parameters(), expected):
+        torch.testing.assert_close(p.grad, g)
+    torch.testing.assert_close(grad_x, x_ref.grad[:, 4:])
+    saved = [p.grad.clone() for p in net.parameters()]
+    fast.backward(grad_logit, fast.forward(x), weight_grads=False)  # the policy step's pass
+    for p, g in zip(net.parameters(), saved):
+        torch.testing.assert_close(p.grad, g, rtol=0, atol=0)
 
 
 def test_ssf_weight_formula_and_variants():
