@@ -49,6 +49,10 @@ class RMSprop(torch.optim.Adam):
     RMSProp step exactly: (lr / c_t) g / (sqrt(s) / c_t + eps / c_t) = lr g / (sqrt(s) + eps).
     ``torch.optim.RMSprop`` (foreach) takes five passes and about twice the time on the 2x1000 nets;
     ``tests/test_dpig.py`` checks that both give the same parameters.
+
+    After the first step (``Adam.step``, which creates the state), the kernel is called directly:
+    ``Adam.step``'s bookkeeping costs ~0.12 ms per call (three calls per update; ~4 ms at the laptop widths).
+    One parameter group; every parameter must have a gradient.
     """
 
     def __init__(self, params, lr: float, alpha: float, eps: float):
@@ -58,34 +62,43 @@ class RMSprop(torch.optim.Adam):
 
     @torch.no_grad()
     def step(self, closure=None):
-        for group in self.param_groups:
-            group["rms_steps"] += 1
-            c_t = (1.0 - group["betas"][1] ** group["rms_steps"]) ** 0.5
-            group["lr"], group["eps"] = group["rms_lr"] / c_t, group["rms_eps"] / c_t
-        return super().step(closure)
+        (group,) = self.param_groups
+        group["rms_steps"] += 1
+        alpha = group["betas"][1]
+        c_t = (1.0 - alpha ** group["rms_steps"]) ** 0.5
+        group["lr"], group["eps"] = group["rms_lr"] / c_t, group["rms_eps"] / c_t
+        if not self.state:
+            return super().step(closure)
+        params = group["params"]
+        states = [self.state[p] for p in params]
+        steps = [s["step"] for s in states]
+        torch._foreach_add_(steps, 1)  # what Adam.step does before the kernel
+        torch._fused_adam_(params, [p.grad for p in params], [s["exp_avg"] for s in states],
+                           [s["exp_avg_sq"] for s in states], [], steps, lr=group["lr"], beta1=0.0,
+                           beta2=alpha, weight_decay=0.0, eps=group["eps"], amsgrad=False,
+                           maximize=False)
+        return None
 
 
 class LogitNet:
     """Forward and backward passes of an ``mlp`` that outputs one logit (R or V), written by hand.
 
     What autograd would compute, with less work per update: the weight gradients are written into
-    the parameters' preallocated ``.grad`` (autograd allocates them anew each step), activations are
-    computed in place, and only the gradients a step needs are computed.
+    the parameters' ``.grad``, allocated once (autograd allocates them anew each step), activations
+    and their backward are computed in place, and only the gradients a step needs are computed.
     ``tests/test_dpig.py`` checks both passes against autograd.
     """
 
     def __init__(self, net: nn.Sequential, leaky_slope: float):
         self.linears = [m for m in net if isinstance(m, nn.Linear)]
         self.slope = leaky_slope
-        for p in net.parameters():
-            p.grad = torch.zeros_like(p)
 
     @torch.no_grad()
     def forward(self, x: torch.Tensor) -> list[torch.Tensor]:
         """The input (rows, in) and each layer's output; the last is the logit, (rows, 1)."""
         outputs = [x]
         for i, linear in enumerate(self.linears):
-            y = torch.addmm(linear.bias, outputs[-1], linear.weight.t())
+            y = torch.mm(outputs[-1], linear.weight.t()).add_(linear.bias)  # no bias copy, as addmm makes
             outputs.append(F.leaky_relu_(y, self.slope) if i < len(self.linears) - 1 else y)
         return outputs
 
@@ -101,9 +114,9 @@ class LogitNet:
         for i in range(len(self.linears) - 1, 0, -1):
             if weight_grads:
                 self._write_grads(self.linears[i], grad, outputs[i])
+            grad = grad @ self.linears[i].weight
             # outputs[i] = leaky_relu(y) has the sign of y, so the slope is read off the output
-            grad = torch.ops.aten.leaky_relu_backward(grad @ self.linears[i].weight, outputs[i],
-                                                     self.slope, True)
+            _leaky_relu_backward(grad, outputs[i], self.slope, True, grad_input=grad)
         first = self.linears[0]
         if weight_grads:
             self._write_grads(first, grad, outputs[0])
@@ -111,8 +124,14 @@ class LogitNet:
 
     @staticmethod
     def _write_grads(linear: nn.Linear, grad_out: torch.Tensor, x: torch.Tensor) -> None:
+        for p in (linear.weight, linear.bias):
+            if p.grad is None:  # first use, or a deepcopy (which drops .grad)
+                p.grad = torch.empty_like(p)
         torch.mm(grad_out.t(), x, out=linear.weight.grad)
         torch.sum(grad_out, 0, out=linear.bias.grad)
+
+
+_leaky_relu_backward = torch.ops.aten.leaky_relu_backward.grad_input  # the out= form, used in place
 
 
 def _rmsprop(params, cfg: dict) -> RMSprop:
@@ -173,13 +192,13 @@ class DPIG:
             return self.expert_states[idx]
         return self.buffer.states[self.buffer.sample_indices(n, self.generator)]
 
+    @torch.no_grad()
     def ssf_weight(self, states: torch.Tensor) -> torch.Tensor:
         """v(s) = 1 / (-log V(s) + eps), (n,); a weight only: no gradient flows into the SSN."""
         if not self.use_ssf:
             return torch.ones(len(states), device=self.device)
-        with torch.no_grad():
-            neg_log_v = F.softplus(-self.screening_net(states).squeeze(-1))  # -log sigmoid(logit)
-            return 1.0 / (neg_log_v + self.cfg["ssf_eps"])
+        neg_log_v = F.softplus(-self.screening.forward(states)[-1].squeeze(-1))  # -log sigmoid(logit)
+        return 1.0 / (neg_log_v + self.cfg["ssf_eps"])
 
     def update(self) -> torch.Tensor:
         """One update of R, V and the policy (Algorithm 1, lines 11-18).

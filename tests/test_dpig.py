@@ -95,9 +95,9 @@ def test_hand_written_passes_equal_autograd(slope):
     x_ref = x.clone().requires_grad_(True)
     (net(x_ref) * grad_logit).sum().backward()
     expected = [p.grad.clone() for p in net.parameters()]
-    fast = LogitNet(net, slope)  # zeroes .grad; backward must overwrite, not add
+    fast = LogitNet(net, slope)
     for p in net.parameters():
-        p.grad.fill_(3.0)
+        p.grad.fill_(3.0)  # backward must overwrite, not add
     outputs = fast.forward(x)
     torch.testing.assert_close(outputs[-1], net(x).detach())
     grad_x = fast.backward(grad_logit, outputs, input_cols=slice(4, None))
@@ -108,6 +108,10 @@ def test_hand_written_passes_equal_autograd(slope):
     fast.backward(grad_logit, fast.forward(x), weight_grads=False)  # the policy step's pass
     for p, g in zip(net.parameters(), saved):
         torch.testing.assert_close(p.grad, g, rtol=0, atol=0)
+    clone = copy.deepcopy(net)  # a deepcopy drops .grad; the gradients must still be written
+    LogitNet(clone, slope).backward(grad_logit, LogitNet(clone, slope).forward(x))
+    for p, g in zip(clone.parameters(), expected):
+        torch.testing.assert_close(p.grad, g)
 
 
 def test_ssf_weight_formula_and_variants():
