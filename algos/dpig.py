@@ -51,8 +51,8 @@ class RMSprop(torch.optim.Adam):
     ``tests/test_dpig.py`` checks that both give the same parameters.
 
     After the first step (``Adam.step``, which creates the state), the kernel is called directly:
-    ``Adam.step``'s bookkeeping costs ~0.12 ms per call (three calls per update; ~4 ms at the laptop widths).
-    One parameter group; every parameter must have a gradient.
+    ``Adam.step``'s bookkeeping costs ~0.12 ms per call, three calls per update (an update at the
+    laptop widths takes ~4 ms). One parameter group; every parameter must have a gradient.
     """
 
     def __init__(self, params, lr: float, alpha: float, eps: float):

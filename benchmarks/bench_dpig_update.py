@@ -8,16 +8,11 @@ Then (CPU, one thread), at the paper's widths, where the time of one update goes
 the matrix products as they run inside the update, the optimiser kernels, and everything else.
 
     python -m benchmarks.bench_dpig_update [--threads 1] [--device cpu] [--repeats 30] [--rounds 5]
-                                           [--huge-pages on|off]
-
-Runs take the allocator's transparent huge pages (``algos/__init__.py``); ``--huge-pages off``
-measures without them, for comparison.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
 import time
 
 import numpy as np
@@ -125,29 +120,15 @@ def breakdown(agent: DPIG, updates: int) -> dict[str, float]:
             "everything else": total - products - optimiser, "profiled total": total}
 
 
-def huge_page_kib() -> int:
-    """KiB of this process's memory in transparent huge pages (after a 16 MB tensor), 0 off Linux."""
-    probe = torch.ones(4096, 1024)  # noqa: F841 (kept alive while smaps is read)
-    try:
-        with open("/proc/self/smaps") as smaps:
-            return sum(int(line.split()[1]) for line in smaps if line.startswith("AnonHugePages"))
-    except OSError:
-        return 0
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--repeats", type=int, default=30, help="calls per timed block")
     parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds; the best is kept")
-    parser.add_argument("--huge-pages", choices=("on", "off"), default="on",
-                        help="transparent huge pages for CPU buffers of 2 MB and more, as runs use")
     args = parser.parse_args()
-    os.environ["THP_MEM_ALLOC_ENABLE"] = "1" if args.huge_pages == "on" else "0"  # before any tensor
     torch.set_num_threads(args.threads)
-    print(f"device {args.device}, torch threads {args.threads}, torch {torch.__version__}, "
-          f"huge pages {args.huge_pages} ({huge_page_kib()} KiB of this process in huge pages)")
+    print(f"device {args.device}, torch threads {args.threads}, torch {torch.__version__}")
     print(f"{'widths':<22}{'GFLOP':>7}{'floor ms':>10}{'GFLOP/s':>9}{'fast ms':>9}{'plain ms':>10}"
           f"{'util':>7}{'x plain':>9}{'updates/s':>11}")
     agents, times = {}, {}
