@@ -51,7 +51,7 @@ class RMSprop(torch.optim.Adam):
     ``tests/test_dpig.py`` checks that both give the same parameters.
 
     After the first step (``Adam.step``, which creates the state), the kernel is called directly:
-    ``Adam.step``'s bookkeeping costs ~0.12 ms per call, three calls per update (an update at the
+    ``Adam.step``'s bookkeeping costs ~0.1 ms per call, three calls per update (an update at the
     laptop widths takes ~4 ms). One parameter group; every parameter must have a gradient.
     """
 

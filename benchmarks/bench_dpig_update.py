@@ -4,6 +4,8 @@ For each width it prints the FLOPs of one update counted from the layer sizes, t
 matrix product of the update timed on its own, at its own shape, in this run), the measured time of
 ``DPIG.update``, the plain literal Algorithm 1 of
 ``tests/plain_dpig.py``, utilisation = floor / measured, and the speed-up over the plain update.
+The row "all nets 2x8" is the same update with tiny nets: its time is the fixed cost of one update
+(Python, operator dispatch, sampling), whatever the widths.
 Then (CPU, one thread), at the paper's widths, where the time of one update goes (torch.profiler's self CPU time):
 the matrix products as they run inside the update, the optimiser kernels, and everything else.
 
@@ -23,8 +25,11 @@ from algos.dpig import DPIG
 from tests.plain_dpig import plain_copy, plain_update
 
 
-def make_agent(preset: str, task: str, device: str) -> DPIG:
+def make_agent(preset: str, task: str, device: str, hidden: list[int] | None = None) -> DPIG:
+    """``ours`` with ``preset``'s settings (or every net ``hidden`` wide) and full buffers."""
     cfg = run_config(preset, "ours", task, 4, 0)["dpig"]
+    if hidden:
+        cfg.update(policy_hidden=hidden, reward_hidden=hidden, screening_hidden=hidden)
     rng = np.random.default_rng(0)
     from algos.tasks import get_task
 
@@ -132,8 +137,10 @@ def main() -> None:
     print(f"{'widths':<22}{'GFLOP':>7}{'floor ms':>10}{'GFLOP/s':>9}{'fast ms':>9}{'plain ms':>10}"
           f"{'util':>7}{'x plain':>9}{'updates/s':>11}")
     agents, times = {}, {}
-    for preset, label in (("paper", "paper (RN/SSN 2x1000)"), ("laptop", "laptop (RN/SSN 2x256)")):
-        agents[preset] = agent = make_agent(preset, "hopper", args.device)
+    for preset, label, hidden in (("paper", "paper (RN/SSN 2x1000)", None),
+                                  ("laptop", "laptop (RN/SSN 2x256)", None),
+                                  ("tiny", "all nets 2x8", [8, 8])):
+        agents[preset] = agent = make_agent("paper" if hidden else preset, "hopper", args.device, hidden)
         flops = sum(2.0 * m * k * n for m, k, n in gemm_shapes(agent))
         times[preset] = floor, fast, plain = measure(agent, args.rounds, args.repeats, args.device)
         print(f"{label:<22}{flops / 1e9:7.3f}{floor * 1e3:10.2f}{flops / floor / 1e9:9.1f}{fast * 1e3:9.2f}"
@@ -146,6 +153,7 @@ def main() -> None:
             print(f"  {name:<34}{seconds * 1e3:8.2f} ms")
         products = parts["matrix products (in the update)"]
         print(f"  {'in-update products / their floor':<34}{products / floor:8.2f}")
+        print(f"  {'an update of 2x8 nets (fixed cost)':<34}{times['tiny'][1] * 1e3:8.2f} ms")
     print(f"\nheadline (paper widths): utilisation {floor / fast:.0%} of the FLOP floor, "
           f"{plain / fast:.2f}x the plain Algorithm 1, {1 / fast:.1f} updates/s")
 
