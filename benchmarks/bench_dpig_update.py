@@ -15,6 +15,7 @@ the matrix products as they run inside the update, the optimiser kernels, and ev
 from __future__ import annotations
 
 import argparse
+import statistics
 import time
 
 import numpy as np
@@ -88,16 +89,20 @@ def floor_time(shapes, repeats: int, device: str) -> float:
     return total
 
 
-def measure(agent: DPIG, rounds: int, repeats: int, device: str) -> tuple[float, float, float]:
-    """Floor, fast and plain seconds per update: each the best of ``rounds`` interleaved rounds.
+def measure(agent: DPIG, rounds: int, repeats: int, device: str) -> dict[str, float]:
+    """Floor, fast and plain seconds per update (each the best of ``rounds`` interleaved rounds),
+    and utilisation and speed-up over plain: the median over rounds of each round's own ratio.
 
-    Interleaving and taking each one's best round keeps the ratios fair on a machine whose load
-    changes while the benchmark runs.
+    The ratios are taken within a round (a few seconds), so they hold on a machine whose speed
+    drifts from minute to minute, as a shared VM's does.
     """
     shapes, plain_agent = gemm_shapes(agent), plain_copy(agent)
     times = [(floor_time(shapes, repeats, device), time_it(agent.update, repeats, device),
               time_it(lambda: plain_update(plain_agent), repeats, device)) for _ in range(rounds)]
-    return tuple(min(column) for column in zip(*times))
+    floor, fast, plain = (min(column) for column in zip(*times))
+    return {"floor": floor, "fast": fast, "plain": plain,
+            "util": statistics.median(f / x for f, x, _ in times),
+            "x_plain": statistics.median(p / x for _, x, p in times)}
 
 
 PRODUCTS = ("aten::mm", "aten::addmm")
@@ -130,7 +135,7 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--repeats", type=int, default=30, help="calls per timed block")
-    parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds; the best is kept")
+    parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds: best time, median ratio")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     print(f"device {args.device}, torch threads {args.threads}, torch {torch.__version__}")
@@ -142,20 +147,23 @@ def main() -> None:
                                   ("tiny", "all nets 2x8", [8, 8])):
         agents[preset] = agent = make_agent("paper" if hidden else preset, "hopper", args.device, hidden)
         flops = sum(2.0 * m * k * n for m, k, n in gemm_shapes(agent))
-        times[preset] = floor, fast, plain = measure(agent, args.rounds, args.repeats, args.device)
-        print(f"{label:<22}{flops / 1e9:7.3f}{floor * 1e3:10.2f}{flops / floor / 1e9:9.1f}{fast * 1e3:9.2f}"
-              f"{plain * 1e3:10.2f}{floor / fast:7.2f}{plain / fast:9.2f}{1 / fast:11.1f}")
-    floor, fast, plain = times["paper"]
+        times[preset] = t = measure(agent, args.rounds, args.repeats, args.device)
+        print(f"{label:<22}{flops / 1e9:7.3f}{t['floor'] * 1e3:10.2f}{flops / t['floor'] / 1e9:9.1f}"
+              f"{t['fast'] * 1e3:9.2f}{t['plain'] * 1e3:10.2f}{t['util']:7.2f}{t['x_plain']:9.2f}"
+              f"{1 / t['fast']:11.1f}")
+    print("(ms: best round; util and x plain: median over rounds of each round's ratio)")
+    paper = times["paper"]
     if args.device == "cpu" and args.threads == 1:  # the profiler sums CPU time over threads
         parts = breakdown(agents["paper"], 4 * args.repeats)
-        print(f"\nwhere one update's time goes at the paper's widths (profiled; unprofiled {fast * 1e3:.2f} ms)")
+        print(f"\nwhere one update's time goes at the paper's widths (profiled; unprofiled "
+              f"{paper['fast'] * 1e3:.2f} ms)")
         for name, seconds in parts.items():
             print(f"  {name:<34}{seconds * 1e3:8.2f} ms")
         products = parts["matrix products (in the update)"]
-        print(f"  {'in-update products / their floor':<34}{products / floor:8.2f}")
-        print(f"  {'an update of 2x8 nets (fixed cost)':<34}{times['tiny'][1] * 1e3:8.2f} ms")
-    print(f"\nheadline (paper widths): utilisation {floor / fast:.0%} of the FLOP floor, "
-          f"{plain / fast:.2f}x the plain Algorithm 1, {1 / fast:.1f} updates/s")
+        print(f"  {'in-update products / their floor':<34}{products / paper['floor']:8.2f}")
+        print(f"  {'an update of 2x8 nets (fixed cost)':<34}{times['tiny']['fast'] * 1e3:8.2f} ms")
+    print(f"\nheadline (paper widths): utilisation {paper['util']:.0%} of the FLOP floor, "
+          f"{paper['x_plain']:.2f}x the plain Algorithm 1, {1 / paper['fast']:.1f} updates/s")
 
 
 if __name__ == "__main__":
