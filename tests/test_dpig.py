@@ -9,9 +9,8 @@ import torch
 import torch.nn.functional as F
 import yaml
 
-from algos.common import TIMING_COLUMNS
+from algos.common import TIMING_COLUMNS, mlp
 from algos.config import run_config
-from algos.common import mlp
 from algos.dpig import DPIG, LogitNet, TrainingDiverged
 from algos.run import run
 
