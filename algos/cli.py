@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from algos.config import ConfigError
 from algos.methods import METHODS
 from algos.tasks import TASKS
 
@@ -61,17 +62,30 @@ def cmd_demos(args) -> None:
     print(f"[demos {args.task}] wrote {out}")
 
 
+def member_dirs(out: Path | None, members: list[tuple[str, int]]) -> list[Path | None]:
+    """Each (algo, seed)'s run directory from ``--out``: a template naming {algo} and {seed}, or for a
+    batch the folder of <algo>/seed<K> directories, or for one run its directory (None: the default)."""
+    if out is not None and "{" in str(out):
+        try:
+            dirs = [Path(str(out).format(algo=algo, seed=seed)) for algo, seed in members]
+        except (KeyError, IndexError, ValueError) as err:
+            raise ConfigError(f"--out {out}: a template may name only {{algo}} and {{seed}} ({err!r})") from None
+        if len(set(dirs)) < len(dirs):
+            raise ConfigError(f"--out {out}: the template must name {{algo}} and {{seed}} where the batch "
+                              "varies them, so that each run has its own directory")
+        return dirs
+    if len(members) == 1:
+        return [out]
+    return [out / algo / f"seed{seed}" if out else None for algo, seed in members]
+
+
 def cmd_run(args) -> None:
     from algos.run import run_batch
 
     algos, seeds = args.algo.split(","), [int(s) for s in args.seed.split(",")]
     members = [(algo, seed) for algo in algos for seed in seeds]
-    if len(members) == 1:
-        outs = [args.out]
-    else:
-        outs = [args.out / algo / f"seed{seed}" if args.out else None for algo, seed in members]
-    run_batch(members, args.task, args.ds, args.preset, outs, threads=args.threads, overrides=args.set,
-              experts_root=args.experts)
+    run_batch(members, args.task, args.ds, args.preset, member_dirs(args.out, members), threads=args.threads,
+              overrides=args.set, experts_root=args.experts)
 
 
 def cmd_evaluate_run(args) -> None:
@@ -163,7 +177,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--preset", default="laptop", help="config preset (config/presets/<name>.yaml)")
     p.add_argument("--out", type=Path, default=None,
                    help="run directory (default results/<preset>/<task>/ds<N>/<algo>/seed<K>); for a "
-                        "batch, the folder of its runs' <algo>/seed<K> directories")
+                        "batch, the folder of its runs' <algo>/seed<K> directories, or a template "
+                        "naming {algo} and {seed}, e.g. results/x/{algo}-wide/seed{seed}")
     p.add_argument("--experts", type=Path, default=None, help="experts root (default: the preset's)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",

@@ -69,6 +69,18 @@ def variant_label(study: dict, variant: str) -> str:
     return f"{label}, phase 2 {phase}" if phase else label
 
 
+def demos_path(preset: dict, task: str, variant: str) -> str:
+    """The expert dataset ``variant``'s runs on ``task`` read (its changes may set common.demos)."""
+    from algos.datasets import dataset_file
+
+    mode = preset["common"]["demos"]
+    for change in variant_changes(preset["study"], variant):
+        key, _, value = change.partition("=")
+        if key == "common.demos":
+            mode = value
+    return str(dataset_file(Path(preset["experts_root"]) / task, mode))
+
+
 def set_flags(study: dict, variant: str) -> str:
     """The command line's ``--set`` flags of ``variant``, quoted for a shell."""
     return " ".join(f"--set {shlex.quote(change)}" for change in variant_changes(study, variant))
@@ -141,6 +153,22 @@ def planned_runs(preset: dict) -> list[StudyRun]:
     """Every run the study asks for now: phase 1 and 1b, and once phase 1 is finished, the rest."""
     ranked = ranking(preset)
     return phase1_runs(preset) + (later_runs(preset, ranked) if ranked else [])
+
+
+def batches(runs: list[StudyRun], batched_algos: tuple[str, ...] = ("ours", "ours_nossf", "ours_int"),
+            ) -> list[list[StudyRun]]:
+    """The study's batch jobs (``batch: cell``): a (task, ds, algo, variant)'s seeds trained in one
+    process. A job lists the seeds whose log.csv is missing, or all of them when none is, so that a
+    job never names (and Snakemake never deletes) a finished run while training the others."""
+    groups: dict[tuple, list[StudyRun]] = {}
+    for run in runs:
+        if run.algo in batched_algos:
+            groups.setdefault((run.task, run.ds, run.algo, run.variant), []).append(run)
+    jobs = []
+    for members in groups.values():
+        missing = [run for run in members if not (run.out / "log.csv").is_file()]
+        jobs.append(missing or members)
+    return jobs
 
 
 # -- the report --------------------------------------------------------------------------------------

@@ -67,12 +67,14 @@ def run_path(task, ds, algo, seed):
 # `batch: cell`: one job per (task, ds) trains the cell's Ours-family runs together (rules/runs.smk).
 BATCH_ALGOS = [a for a in P["algos"] if a in ("ours", "ours_nossf", "ours_int")] if P.get("batch") == "cell" else []
 SINGLE_ALGOS = [a for a in P["algos"] if a not in BATCH_ALGOS]
-BATCH_SIZE = len(BATCH_ALGOS) * len(P["seeds"])
 
 
-def cell_runs(task="{task}", ds="{ds}"):
-    """log.csv of the Ours-family runs a batch job of the cell trains (wildcards by default)."""
-    return [run_path(task, ds, a, s) for a in BATCH_ALGOS for s in P["seeds"]]
+def cell_batch(task, ds):
+    """(algo, seed) of the Ours-family runs the cell's batch job trains: those whose log.csv is
+    missing, or all of them when none is, so that the job never names (and Snakemake never deletes
+    before it runs) a finished run while it trains the others."""
+    members = [(a, s) for a in BATCH_ALGOS for s in P["seeds"]]
+    return [(a, s) for a, s in members if not os.path.isfile(run_path(task, ds, a, s))] or members
 
 
 def grid(algos, tasks=None):

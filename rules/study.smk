@@ -5,18 +5,19 @@ import shlex
 from algos import study as study_plan
 
 STUDY_RUNS = study_plan.planned_runs(P)
+# `batch: cell`: a variant's Ours-family seeds train as one batch job (below); other runs one by one.
+STUDY_BATCHES = study_plan.batches(STUDY_RUNS) if BATCH_ALGOS else []
+STUDY_SINGLE_ALGOS = [a for a in P["algos"] if not STUDY_BATCHES or a not in BATCH_ALGOS]
 
 
 rule study_run:
     input:
         perf=f"{EXPERTS}/{{task}}/performance.json",
-        demos=lambda w: ancient(
-            f"{EXPERTS}/{w.task}/"
-            + dataset_file("", run_config_demos(w.variant)).name
-        ),
+        demos=lambda w: ancient(study_plan.demos_path(P, w.task, w.variant)),
     output:
         ensure(f"{RESULTS}/{{task}}/ds{{ds}}/{{algo}}-{{variant}}/seed{{seed}}/log.csv", non_empty=True),
     wildcard_constraints:
+        algo="|".join(STUDY_SINGLE_ALGOS),
         variant=r"[a-z0-9_]+",
     params:
         preset=PRESET,
@@ -39,14 +40,41 @@ rule study_run:
         "--threads {threads} > {log} 2>&1"
 
 
-def run_config_demos(variant):
-    """The demos mode a variant's runs read (its changes may set common.demos)."""
-    mode = P["common"]["demos"]
-    for change in study_plan.variant_changes(P["study"], variant):
-        key, _, value = change.partition("=")
-        if key == "common.demos":
-            mode = value
-    return mode
+for members in STUDY_BATCHES:
+    first = members[0]
+    name = f"{first.task}_ds{first.ds}_{first.algo}-{first.variant}"
+    # each run's directory, filled in per run by `algos run` (a function, so Snakemake leaves the braces)
+    out_template = shlex.quote(f"{first.out.parent.parent}/{{algo}}-{first.variant}/seed{{seed}}")
+
+    rule:
+        name:
+            f"study_batch_{name}"
+        input:
+            perf=f"{EXPERTS}/{first.task}/performance.json",
+            demos=ancient(study_plan.demos_path(P, first.task, first.variant)),
+        output:
+            [ensure(f"{run.out}/log.csv", non_empty=True) for run in members],
+        params:
+            preset=PRESET,
+            run=first,
+            seeds=",".join(str(run.seed) for run in members),
+            out=lambda w, template=out_template: template,
+            sets=study_plan.set_flags(P["study"], first.variant),
+        log:
+            f"{LOGS}/runs/{name}_batch.log",
+        benchmark:
+            f"{LOGS}/runs/{name}_batch.tsv"
+        threads: 1
+        resources:
+            runtime=RUN_MINUTES * len(members),
+            mem_mb=2000 + 2000 * len(members),
+            gpu=int(P["common"]["device"] == "cuda"),
+        conda:
+            ENV
+        shell:
+            "python -m algos run --algo {params.run.algo} --task {params.run.task} --ds {params.run.ds} "
+            "--seed {params.seeds} --preset {params.preset} --out {params.out} {params.sets} "
+            "--threads {threads} > {log} 2>&1"
 
 
 # The report is committed while runs are still missing, and Snakemake does not look behind an output
@@ -62,8 +90,8 @@ rule study:
         pdf="figures/study_hopper.pdf",
     params:
         preset=PRESET,
-        out=RESULTS,
-        stem="figures/study_hopper",
+        out=lambda w, output: os.path.dirname(output.md),
+        stem=lambda w, output: os.path.splitext(output.png)[0],
     log:
         f"{LOGS}/study.log",
     conda:

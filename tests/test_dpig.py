@@ -2,6 +2,7 @@
 
 import copy
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -428,6 +429,21 @@ def test_a_batch_run_equals_the_single_runs(experts_root, tmp_path):
         assert yaml.safe_load((single / "config.yaml").read_text())["batch"]["size"] == 1
     logs = [_log(tmp_path / "batch" / a / f"seed{s}") for a, s in members]
     assert not logs[0]["return_mean"].equals(logs[1]["return_mean"])  # the members are different runs
+
+
+def test_run_directories_of_a_batch_follow_the_out_template():
+    from algos.cli import member_dirs
+    from algos.config import ConfigError
+
+    members = [("ours", 0), ("ours", 1), ("ours_int", 0)]
+    assert member_dirs(Path("r/{algo}-wide/seed{seed}"), members) == [
+        Path("r/ours-wide/seed0"), Path("r/ours-wide/seed1"), Path("r/ours_int-wide/seed0")]
+    assert member_dirs(Path("r"), members)[2] == Path("r/ours_int/seed0")
+    assert member_dirs(Path("r/one"), [("ours", 3)]) == [Path("r/one")]
+    with pytest.raises(ConfigError, match="must name {algo} and {seed}"):
+        member_dirs(Path("r/{algo}"), members)
+    with pytest.raises(ConfigError, match="only {algo} and {seed}"):
+        member_dirs(Path("r/{task}/{seed}"), members)
 
 
 def test_shared_clock_gives_each_member_its_share():

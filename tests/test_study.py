@@ -40,6 +40,30 @@ def test_variant_changes_resolve_into_the_run_config(preset):
         study.variant_changes(s, "paper__huge")
 
 
+def test_batch_jobs_name_only_the_missing_seeds_of_a_variant(preset):
+    """A variant's Ours-family seeds are one job; once some are finished, the job names only the
+    others (Snakemake deletes a job's outputs before it runs); BC is never batched."""
+    runs = study.phase1_runs(preset)
+    jobs = study.batches(runs)
+    assert all(len({(r.task, r.ds, r.algo, r.variant) for r in job}) == 1 for job in jobs)
+    assert all(r.algo != "bc" for job in jobs for r in job)
+    assert sorted((r.task, r.variant, r.seed) for job in jobs for r in job) == sorted(
+        (r.task, r.variant, r.seed) for r in runs if r.algo != "bc")
+    paper = [r for r in runs if r.task == "hopper" and r.variant == "paper"]
+    _write_log(paper[0], [0.1, 0.2])
+    job = next(j for j in study.batches(runs) if j[0].task == "hopper" and j[0].variant == "paper")
+    assert [r.seed for r in job] == [1, 2]
+    for run in paper[1:]:
+        _write_log(run, [0.1, 0.2])
+    job = next(j for j in study.batches(runs) if j[0].task == "hopper" and j[0].variant == "paper")
+    assert [r.seed for r in job] == [0, 1, 2]  # all finished: the job that made them
+
+
+def test_a_variant_reads_the_demos_its_changes_ask_for(preset):
+    assert study.demos_path(preset, "hopper", "paper") == "experts/hopper/demos.npz"
+    assert study.demos_path(preset, "hopper", "tf2017__long") == "experts/hopper/demos_stochastic.npz"
+
+
 def test_phase2_waits_for_phase1_then_takes_the_best_candidates(preset):
     first = study.planned_runs(preset)
     p1 = preset["study"]["phase1"]

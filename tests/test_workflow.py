@@ -124,19 +124,29 @@ def test_dry_run_lists_the_grid(preset, runs, batches):
         parts = line.split()
         if len(parts) == 2 and parts[1].isdigit():
             counts[parts[0]] = int(parts[1])
-    assert counts["run"] == runs and counts.get("run_batch", 0) == batches
+    cells = {name: n for name, n in counts.items() if name.startswith("run_batch_")}
+    assert counts["run"] == runs and len(cells) == batches and set(cells.values()) <= {1}
 
 
 def test_dry_run_lists_the_study():
+    """BC runs one by one; each variant's Ours-family seeds as one batch job, whose shell command
+    names every seed it trains and the variant's changes."""
     from algos.config import load_preset
-    from algos.study import planned_runs
+    from algos.study import batches, planned_runs
 
     result = _snakemake(REPO, "-n", "--forceall", "study", "--config", "preset=study")
     assert result.returncode == 0, result.stderr[-3000:]
     planned = planned_runs(load_preset("study"))
-    assert f"study_run {len(planned)}" in " ".join(result.stdout.split())
+    jobs = batches(planned)
+    words = " ".join(result.stdout.split())
+    assert f"study_run {sum(run.algo == 'bc' for run in planned)}" in words
+    assert sum(len(job) for job in jobs) <= sum(run.algo != "bc" for run in planned)
+    for job in jobs:
+        first = job[0]
+        assert f"study_batch_{first.task}_ds{first.ds}_{first.algo}-{first.variant} 1" in words
     assert "results/study/hopper/ds4/ours-tf2017/seed2/log.csv" in result.stdout
-    assert "--set dpig.obs_norm=expert --set dpig.optimizer=rmsprop_tf --set common.demos=stochastic" in result.stdout
+    assert ("--seed 0,1,2 --preset study --out 'results/study/hopper/ds4/{algo}-tf2017/seed{seed}' "
+            "--set dpig.obs_norm=expert --set dpig.optimizer=rmsprop_tf --set common.demos=stochastic") in words
 
 
 def test_bad_workflow_config_is_refused_before_any_job():
@@ -145,8 +155,9 @@ def test_bad_workflow_config_is_refused_before_any_job():
     assert result.returncode != 0 and "huge" in output and "laptop" in output
 
 
-def test_lint_passes():
-    result = _snakemake(REPO, "--lint")
+@pytest.mark.parametrize("preset", ["laptop", "study"])
+def test_lint_passes(preset):
+    result = _snakemake(REPO, "--lint", "--config", f"preset={preset}")
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
 
 
