@@ -172,7 +172,7 @@ class DiscriminatorTrainer:
 
     def __init__(self, disc: Discriminator, lr: float, expert: tuple[torch.Tensor, torch.Tensor], batch_size: int,
                  grad_penalty: float, obs_dim: int, act_dim: int):
-        self.discriminator, self.optimizer = disc, torch.optim.Adam(disc.parameters(), lr=lr)
+        self.discriminator, self.optimizer = disc, torch.optim.Adam(disc.parameters(), lr=lr, fused=True)
         self.expert, self.expert_weight = expert
         self.batch_size, self.grad_penalty = batch_size, grad_penalty
         self.absorbing_input = torch.cat([torch.as_tensor(absorbing_state(obs_dim + 1)), torch.zeros(act_dim)])[None]
@@ -307,7 +307,9 @@ class DACTD3(TD3):
 
 
 def make_generator(d: dict, venv: DummyVecEnv, seed: int, buffer_size: int) -> DACTD3:
-    """SB3's TD3 with the ``dac`` section's settings (one gradient step per ``train_freq`` step)."""
+    """SB3's TD3 with the ``dac`` section's settings (one gradient step per ``train_freq`` step). Its
+    Adams, like the discriminator's, are torch's fused kernel: the same update, and on Hopper 1.15x the
+    interactions per CPU second of the per-tensor loop (docs/dac.md)."""
     act_dim = venv.action_space.shape[0]
     return DACTD3(AbsorbingTD3Policy, venv, learning_rate=d["critic_lr"], buffer_size=buffer_size,
                   learning_starts=d["learning_starts"], batch_size=d["batch_size"], tau=d["tau"], gamma=d["gamma"],
@@ -315,7 +317,8 @@ def make_generator(d: dict, venv: DummyVecEnv, seed: int, buffer_size: int) -> D
                   action_noise=NormalActionNoise(np.zeros(act_dim), np.full(act_dim, d["exploration_noise"])),
                   replay_buffer_class=DiscriminatorReplayBuffer, policy_delay=d["policy_delay"],
                   target_policy_noise=d["target_noise"], target_noise_clip=d["target_noise_clip"],
-                  policy_kwargs={"net_arch": d["policy_hidden"]}, seed=seed, device="cpu")
+                  policy_kwargs={"net_arch": d["policy_hidden"], "optimizer_kwargs": {"fused": True}},
+                  seed=seed, device="cpu")
 
 
 def configure(model: DACTD3, d: dict, trainer: DiscriminatorTrainer) -> None:
