@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import yaml
 
 from algos.config import DISPLAY_NAMES, ConfigError
 
@@ -89,6 +90,13 @@ def set_flags(study: dict, variant: str) -> str:
 def read_log(run: StudyRun) -> pd.DataFrame | None:
     path = run.out / "log.csv"
     return pd.read_csv(path) if path.is_file() else None
+
+
+def batch_size(run: StudyRun) -> int:
+    """How many runs trained in the process of ``run`` (its config.yaml's ``batch``; 1 without one)."""
+    path = run.out / "config.yaml"
+    cfg = yaml.safe_load(path.read_text()) if path.is_file() else {}
+    return int((cfg.get("batch") or {}).get("size", 1))
 
 
 def area_under_prr(log: pd.DataFrame) -> float:
@@ -202,6 +210,7 @@ def summary(preset: dict) -> pd.DataFrame:
             "to PRR 0.9": float(np.median(to[0.9])), "reached 0.9": int(np.isfinite(to[0.9]).sum()),
             "R loss": _mean(last, "reward_loss"), "V loss": _mean(last, "screening_loss"),
             "mean v": _mean(last, "v_mean"), "CPU s": float(last.cpu_time_s.mean()),
+            "batch K": ",".join(sorted({str(batch_size(run)) for run, _ in members})),
             "runs": " ".join(str(run.out) for run, _ in members),
         })
     return pd.DataFrame(rows)
@@ -236,7 +245,8 @@ def markdown(preset: dict, table: pd.DataFrame) -> str:
              "interactions to the first evaluation at or above x (`never` if most seeds did not reach "
              "it; `reached x` counts those that did); `R loss`, `V loss` (-K_r, -K_v, Eq. 9-10) and "
              "`mean v` (the SSF weight) are the last evaluation's means over seeds; `CPU s` the training "
-             "CPU time. Variants marked *beyond the paper* change the method itself.", "",
+             "CPU time of a run: for runs trained K at a time in one process (`batch K`), its share, the "
+             "batch's time / K. Variants marked *beyond the paper* change the method itself.", "",
              "Settings shared by every run (the preset's deviations from the paper):", ""]
     lines += [f"- {d}" for d in preset["deviations"]]
     lines += ["", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
