@@ -12,6 +12,12 @@ ratio (robust to a shared machine's drift), the rates are the best round's.
 
     python -m benchmarks.bench_batched [--ks 1,3,9,27] [--widths laptop,paper] [--threads 1,2]
         [--interactions 300] [--paper-interactions 100] [--singles 3] [--rounds 2] [--device cpu]
+        [--breakdown]
+
+``--breakdown`` also times, for each K, the three parts of a batch's training step apart: the
+update of all members (the kernels), the policies' act (observations to the device, the forward,
+actions back: the transfers), and K environments' steps on the CPU; their milliseconds per batch
+step say what bounds the rate.
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -27,8 +34,8 @@ import torch
 
 from algos.common import float_mode
 from algos.config import run_config
-from algos.dpig import train_batch
-from algos.tasks import get_task
+from algos.dpig import build_agent, train_batch
+from algos.tasks import get_task, make_env
 
 VARIANTS = ("ours", "ours_nossf", "ours_int")
 TASK = "hopper"
@@ -74,6 +81,50 @@ def measure(preset: str, k: int, interactions: int, singles: int, rounds: int, d
             "ratio": statistics.median(b / s for b, s in zip(batch_rates, single_rates))}
 
 
+def _timed(fn, n: int, device: str) -> float:
+    """Milliseconds per call of ``fn`` over ``n`` calls (after one untimed call)."""
+    fn()
+    if device == "cuda":
+        torch.cuda.synchronize()
+    start = time.perf_counter()
+    for _ in range(n):
+        fn()
+    if device == "cuda":
+        torch.cuda.synchronize()
+    return (time.perf_counter() - start) / n * 1000
+
+
+def breakdown(preset: str, k: int, steps: int, device: str) -> dict:
+    """Milliseconds per batch step of its parts: ``update`` (all K members' R, V and policy steps),
+    ``act`` (K observations to the device, the policies, the actions back to NumPy) and ``env`` (K
+    Hopper steps, resets included)."""
+    cfgs = configs(preset, k, steps, device)
+    agent = build_agent(cfgs, SyntheticDataset())
+    spec = get_task(TASK)
+    fill = min(1000, agent.buffer.states.shape[1])
+    for _ in range(fill):  # a buffer to sample from
+        agent.buffer.add(torch.randn(k, spec.obs_dim, device=device), torch.rand(k, spec.act_dim, device=device))
+    obs = np.random.default_rng(0).normal(size=(k, spec.obs_dim)).astype(np.float32)
+    envs = [make_env(TASK) for _ in range(k)]
+    for i, env in enumerate(envs):
+        env.reset(seed=i)
+    zero = np.zeros(spec.act_dim, dtype=np.float32)
+
+    def env_step() -> None:
+        for env in envs:
+            _, _, terminated, truncated, _ = env.step(zero)
+            if terminated or truncated:
+                env.reset()
+
+    with float_mode(cfgs[0]["flush_denormal"]):
+        parts = {"update": _timed(agent.update, steps, device),
+                 "act": _timed(lambda: agent.act(obs)[1].cpu().numpy(), steps, device),
+                 "env": _timed(env_step, steps, "cpu")}
+    for env in envs:
+        env.close()
+    return parts
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--ks", default="1,3,9,27", help="batch sizes K")
@@ -84,6 +135,8 @@ def main() -> None:
     parser.add_argument("--singles", type=int, default=3, help="single runs timed per K (the batch's first members)")
     parser.add_argument("--rounds", type=int, default=2)
     parser.add_argument("--device", default="cpu", help="cpu or cuda (the environments stay on the CPU)")
+    parser.add_argument("--breakdown", action="store_true",
+                        help="also time the update, act and environment steps of each K apart")
     args = parser.parse_args()
     ks = [int(k) for k in args.ks.split(",")]
     print(f"device {args.device}, torch {torch.__version__}, Hopper, {args.rounds} rounds; "
@@ -100,6 +153,18 @@ def main() -> None:
                 print(f"{preset:<8}{threads:>8}{k:>5}{r['batch']:>13.1f}{r['single']:>14.1f}{r['ratio']:>10.2f}",
                       flush=True)
     print("(x single: median over rounds of the round's batch rate / single-run rate)")
+    if args.breakdown:
+        print("\nms per batch step: update (kernels), act (transfers and the policies), env (K CPU steps); "
+              "the bound is K / their sum, in interactions/s")
+        print(f"{'widths':<8}{'threads':>8}{'K':>5}{'update':>9}{'act':>8}{'env':>8}{'bound int/s':>13}")
+        for preset in args.widths.split(","):
+            n = args.paper_interactions if preset == "paper" else args.interactions
+            for threads in (int(t) for t in args.threads.split(",")):
+                torch.set_num_threads(threads)
+                for k in ks:
+                    b = breakdown(preset, k, n, args.device)
+                    print(f"{preset:<8}{threads:>8}{k:>5}{b['update']:>9.2f}{b['act']:>8.2f}{b['env']:>8.2f}"
+                          f"{k / sum(b.values()) * 1000:>13.1f}", flush=True)
     for (preset, threads, k), target in ((("laptop", 1, 9), 2.5), (("paper", 1, max(ks)), 1.0)):
         if (preset, threads, k) in results:
             ratio = results[preset, threads, k]["ratio"]
