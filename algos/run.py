@@ -9,6 +9,7 @@ and ds may train as one batch in one process (``run_batch``); each keeps its own
 from __future__ import annotations
 
 import importlib
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +26,9 @@ from algos.methods import METHODS
 
 NOT_COMPARED = ("threads", "batch")  # may differ between a run and its resumption
 BATCH_MAY_DIFFER = ("algo", "seed", "dpig.obs_norm")  # what the members of a batch may differ in
+# A finished member's log.csv, copied when another member of its batch diverged: Snakemake deletes a
+# failed job's outputs, and the rerun restores the copy instead of training the member again.
+KEPT_LOG = "log.kept.csv"
 
 
 def run_dir(preset: str, task: str, ds: int, algo: str, seed: int) -> Path:
@@ -85,6 +89,12 @@ def check_batchable(cfgs: list[dict]) -> None:
         raise ConfigError(f"a batch lists a run twice: {sorted(t for t in set(seen) if seen.count(t) > 1)}")
 
 
+def _drop_kept_logs(dirs: list[Path]) -> None:
+    """The batch has finished: its members' kept copies of log.csv are no longer needed."""
+    for out in dirs:
+        (out / KEPT_LOG).unlink(missing_ok=True)
+
+
 def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
               outs: list[Path | None] | None = None, threads: int = 1, overrides: list[str] = (),
               experts_root: Path | None = None, member_overrides: list[list[str]] | None = None) -> list[Path]:
@@ -104,6 +114,9 @@ def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
     dirs = [Path(out or run_dir(preset, task, ds, algo, seed)) for out, (algo, seed) in zip(outs, members)]
     todo = []
     for cfg, out in zip(cfgs, dirs):
+        if (out / KEPT_LOG).is_file() and (out / "policy.pt").is_file() and not (out / "log.csv").exists():
+            shutil.copyfile(out / KEPT_LOG, out / "log.csv")
+            print(f"[{cfg['algo']} {task} ds{ds} seed{cfg['seed']}] restored its log.csv from {KEPT_LOG}")
         if experts_root is not None:
             cfg["experts_root"] = str(experts_root)
         cfg["threads"] = threads
@@ -116,6 +129,7 @@ def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
             _check_same_config(out / "config.yaml", cfg)
         todo.append((cfg, out))
     if not todo:
+        _drop_kept_logs(dirs)
         return dirs
     for cfg, out in todo:
         if SECTION[cfg["algo"]] == "dpig":  # cpu_time_s is a share of the batch's (algos.dpig.SharedClock)
@@ -128,9 +142,16 @@ def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
     torch.set_num_threads(threads)
     with float_mode(cfg["flush_denormal"]):
         if SECTION[cfg["algo"]] == "dpig":
-            from algos.dpig import train_batch
+            from algos.dpig import TrainingDiverged, train_batch
 
-            train_batch([c for c, _ in todo], [out for _, out in todo], dataset, performance)
+            try:
+                train_batch([c for c, _ in todo], [out for _, out in todo], dataset, performance)
+            except TrainingDiverged:
+                for _, out in todo:
+                    if (out / "log.csv").is_file():
+                        shutil.copyfile(out / "log.csv", out / KEPT_LOG)
+                raise
+            _drop_kept_logs(dirs)
         else:
             importlib.import_module(METHODS[cfg["algo"]].module).train(cfg, todo[0][1], dataset, performance)
     return dirs

@@ -13,7 +13,7 @@ import yaml
 
 from algos.common import TIMING_COLUMNS, mlp
 from algos.config import ConfigError, run_config
-from algos.dpig import DPIG, Member, StackedMLP, TrainingDiverged
+from algos.dpig import DPIG, Member, MemberRun, StackedMLP, TrainingDiverged
 from algos.run import run, run_batch
 
 TINY = {"policy_hidden": [8, 8], "reward_hidden": [16, 16], "screening_hidden": [16, 16],
@@ -494,6 +494,20 @@ def test_nan_in_one_member_stops_that_member_only(experts_root, tmp_path, monkey
         assert (nan[k] / "policy.pt").exists() and not (nan[k] / "checkpoint.pt").exists()
         pd.testing.assert_frame_equal(_counters(nan[k]), _counters(whole[k]))
         pd.testing.assert_frame_equal(_log(nan[k]), _log(whole[k]), check_exact=False, rtol=1e-4, atol=1e-4)
+    # Snakemake deletes a failed job's outputs: the rerun restores the finished members' logs from
+    # their kept copies and trains only member 1, from its checkpoint.
+    finished = {k: (nan[k] / "log.csv").read_bytes() for k in (0, 2)}
+    for k in (0, 2):
+        (nan[k] / "log.csv").unlink()
+    monkeypatch.setattr(DPIG, "update", original)
+    trained = []
+    monkeypatch.setattr("algos.dpig.MemberRun.done", lambda self, _done=MemberRun.done: (
+        trained.append(self.cfg["seed"]) or _done(self)))
+    _run_batch(experts_root, tmp_path, "nan")
+    assert set(trained) == {1}
+    for k in (0, 2):
+        assert (nan[k] / "log.csv").read_bytes() == finished[k] and not (nan[k] / "log.kept.csv").exists()
+    assert (nan[1] / "log.csv").is_file()
 
 
 def test_a_batch_of_runs_that_differ_in_other_settings_is_refused(experts_root, tmp_path):
