@@ -195,16 +195,19 @@ CLAIMS = [
 
 
 def study_lines(study_csv: Path = STUDY_CSV) -> list[str]:
-    """The study's best Ours variants on Hopper, for the claims that concern it."""
+    """The study's Ours variants on Hopper, for the claims that concern it, as Markdown list items:
+    the longest runs first, then by area under the PRR curve."""
     if not study_csv.is_file():
-        return ["The study (`snakemake study --config preset=study`) has not been run."]
+        return ["- The study (`snakemake study --config preset=study`) has not been run."]
     table = pd.read_csv(study_csv)
-    ours = table[(table.task == "hopper") & (table.method == "Ours")].sort_values("AUC", ascending=False)
-    lines = [f"The study on Hopper ({study_csv.parent / 'study.md'}), Ours' variants by area under the PRR "
-             "curve:"]
-    lines += [f"`{r['variant']}` ({r['n']} seeds, {r['interactions']:,} interactions): final PRR "
-              f"{r['final PRR']:.2f} ({r['min']:.2f}-{r['max']:.2f}), best {r['best PRR']:.2f}"
-              for _, r in ours.head(4).iterrows()]
+    ours = table[(table.task == "hopper") & (table.method == "Ours")].sort_values(
+        ["interactions", "AUC"], ascending=False)
+    lines = [f"- The study on Hopper ({study_csv.parent / 'study.md'}), Ours' variants, the longest runs first, "
+             "then by area under the PRR curve:"]
+    lines += [f"  - `{r['variant']}` ({r['n']} seeds, {r['interactions']:,} interactions): final PRR "
+              f"{r['final PRR']:.2f} ({r['min']:.2f}-{r['max']:.2f}), best {r['best PRR']:.2f}, "
+              f"PRR 0.9 at some evaluation in {r['reached 0.9']} of {r['n']} seeds"
+              for _, r in ours.head(5).iterrows()]
     return lines
 
 
@@ -221,6 +224,6 @@ def claims_markdown(preset: dict, tables_dir: Path, runs: pd.DataFrame) -> str:
         out += [f"### {key}: {claim}", f"Rule: {rule}.", "", f"**Verdict: {verdict}.**", ""]
         out += [f"- {line}" for line in lines] or ["- no cell of this preset has the runs this claim needs"]
         if key in ("C1", "C5") and "hopper" in set(tables["final"].task):
-            out += [f"- {line}" for line in study_lines()]
+            out += study_lines()
         out.append("")
     return "\n".join(out)

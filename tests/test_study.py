@@ -126,3 +126,13 @@ def test_claims_rules_separate_holds_fails_and_untestable():
     assert lines[0].endswith(claims.FAILS)  # BC 0.97 is not below Ours 0.95 on Reacher
     assert lines[1].endswith(claims.UNTESTABLE)  # Hopper: Ours short of the expert at 30k of 2M
     assert verdict == claims.FAILS
+
+
+def test_claims_cite_the_longest_study_runs_first(tmp_path):
+    rows = [("1", "paper", 100_000, 0.2), ("1", "tf2017", 100_000, 0.4), ("2 long", "tf2017__long", 500_000, 0.3)]
+    pd.DataFrame([{"phase": ph, "task": "hopper", "method": "Ours", "variant": v, "n": 3, "interactions": n,
+                   "final PRR": auc, "min": auc, "max": auc, "best PRR": auc, "AUC": auc, "reached 0.9": 0}
+                  for ph, v, n, auc in rows]).to_csv(tmp_path / "study.csv", index=False)
+    lines = claims.study_lines(tmp_path / "study.csv")
+    assert lines[0].startswith("- The study on Hopper") and all(line.startswith("  - ") for line in lines[1:])
+    assert [line.split("`")[1] for line in lines[1:]] == ["tf2017__long", "tf2017", "paper"]
