@@ -299,9 +299,7 @@ def figure(preset: dict, out_stem: Path) -> None:
     for ax, (task, phases, title) in zip(cells, panels):
         chosen = [(r, log) for r, log in runs if r.task == task and r.phase in phases]
         keys = sorted({(r.algo, r.variant) for r, _ in chosen}, key=lambda k: (k[0] != "ours", k))
-        order = list(s["variants"])
-        for algo, variant in keys:
-            i = order.index(variant.partition(PHASE_SEP)[0]) + 3 * (algo != "ours") + (PHASE_SEP in variant)
+        for i, (algo, variant) in enumerate(keys):  # a panel's curves in distinct colours
             frame = pd.concat([log.assign(seed=r.seed) for r, log in chosen if (r.algo, r.variant) == (algo, variant)])
             stats = seed_stats(frame[frame.interactions > 0])
             label = f"{DISPLAY_NAMES[algo]} {variant} (n={frame.seed.nunique()})"
