@@ -27,3 +27,4 @@ rule all:
         rules.figure2.output if HAS_FIGURE2 else [],
         rules.tables.output if "study" not in P else [],
         rules.paper_tables.output if "study" not in P else [],
+        rules.comparison.output if "compare_with" in P else [],

@@ -115,6 +115,11 @@ def cmd_report(args) -> None:
         study.write_report(load_preset(args.preset), out / "study.md", out / "study.csv", args.figure)
         print(f"[report] wrote {out / 'study.md'}, {out / 'study.csv'} and {args.figure}.{{png,pdf}}")
         return
+    if args.what == "comparison":
+        out = Path(args.out)
+        reports.comparison_report(args.preset, out.with_suffix(".md"), out)
+        print(f"[report] wrote {out}.md and {out}.{{png,pdf}}")
+        return
     algos = args.algos.split(",") if args.algos else None
     if args.what == "figure1":
         reports.curve_figure(args.preset, args.out, algos or ["ours", "ours_nossf", "ours_int", "bc", "gail"],
@@ -194,12 +199,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_evaluate_run)
 
     p = sub.add_parser("report", help="figures and tables from the finished runs of a preset")
-    p.add_argument("what", choices=["figure1", "figure2", "tables", "paper_tables", "readme", "study"])
+    p.add_argument("what", choices=["figure1", "figure2", "tables", "paper_tables", "readme", "study", "comparison"])
     p.add_argument("--preset", default="laptop")
     p.add_argument("--out", type=Path, default=None,
                    help="figure: path without suffix (.png and .pdf are written); tables: a folder; "
                         "paper_tables: the markdown file; readme: the README (default README.md) whose "
-                        "Table 2 block is rewritten from experts/; study: the folder of study.md and study.csv")
+                        "Table 2 block is rewritten from experts/; study: the folder of study.md and study.csv; "
+                        "comparison: the path without suffix of its .md, .png and .pdf")
     p.add_argument("--figure", type=Path, default=Path("figures/study_hopper"),
                    help="study: the figure's path without suffix (default figures/study_hopper)")
     p.add_argument("--tables", type=Path, default=None, help="paper_tables: folder of the table CSVs")

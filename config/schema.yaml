@@ -41,6 +41,19 @@ properties:
     type: array
     minItems: 1
     items: {enum: [ours, ours_nossf, ours_int, bc, gail, mgail, dac]}
+  compare_with:
+    description: >-
+      another preset's runs of the same experts and datasets drawn and tabulated beside this preset's
+      (`snakemake comparison`: <results>/comparison.md and <figures>/comparison.{png,pdf})
+    type: object
+    additionalProperties: false
+    required: [preset, algos]
+    properties:
+      preset: {type: string}
+      algos:
+        type: array
+        minItems: 1
+        items: {enum: [ours, ours_nossf, ours_int, bc, gail, mgail, dac]}
   common:
     type: object
     additionalProperties: false

@@ -84,3 +84,27 @@ rule paper_tables:
     shell:
         "python -m algos report paper_tables --preset {params.preset} --tables {params.tables} "
         "--out {output} > {log} 2>&1"
+
+
+# A preset with `compare_with` (dac): its methods beside another preset's runs of the same experts.
+if "compare_with" in P:
+    OTHER = load_preset(P["compare_with"]["preset"])
+
+    rule comparison:
+        input:
+            grid(P["algos"]),
+            [f"results/{OTHER['name']}/{t}/ds{ds}/{a}/seed{s}/log.csv" for t in P["tasks"] if t in OTHER["tasks"]
+             for ds in P["ds"][t] if ds in OTHER["ds"][t] for a in P["compare_with"]["algos"] for s in OTHER["seeds"]],
+        output:
+            md=f"{RESULTS}/comparison.md",
+            png=f"{RESULTS}/comparison.png",
+            pdf=f"{RESULTS}/comparison.pdf",
+        params:
+            preset=PRESET,
+            stem=lambda w, output: os.path.splitext(output.md)[0],
+        log:
+            f"{LOGS}/comparison.log",
+        conda:
+            ENV
+        shell:
+            "python -m algos report comparison --preset {params.preset} --out {params.stem} > {log} 2>&1"

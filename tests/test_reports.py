@@ -32,3 +32,34 @@ def test_the_same_runs_render_the_same_bytes(tmp_path):
         assert first == second, ext
         assert b"CreationDate" not in first
 
+
+
+def _fake_run(root, preset, task, ds, algo, seed, prr, every):
+    out = root / "results" / preset / task / f"ds{ds}" / algo / f"seed{seed}"
+    out.mkdir(parents=True)
+    pd.DataFrame({"interactions": [i * every for i in range(len(prr))], "prr": prr,
+                  "cpu_time_s": [float(i) for i in range(len(prr))]}).to_csv(out / "log.csv", index=False)
+
+
+def test_comparison_puts_dac_beside_the_other_presets_methods(tmp_path, monkeypatch):
+    """The dac preset's `compare_with` (laptop: ours, gail, bc): DAC's runs and laptop's GAIL in one
+    table, GAIL's interactions to PRR 0.9 over DAC's, and laptop's methods not listed left out."""
+    from algos.reports import comparison_report
+
+    monkeypatch.chdir(tmp_path)
+    for seed in (0, 1):
+        _fake_run(tmp_path, "dac", "reacher", 4, "dac", seed, [0.0, 0.5, 0.95, 0.97], every=10_000)  # 0.9 at 20k
+        _fake_run(tmp_path, "laptop", "reacher", 4, "gail", seed, [0.0, 0.5, 0.91], every=100_000)  # at 200k
+        _fake_run(tmp_path, "laptop", "reacher", 4, "mgail", seed, [0.0, 1.0], every=1000)  # not compared
+    comparison_report("dac", tmp_path / "cmp.md", tmp_path / "cmp")
+    text = (tmp_path / "cmp.md").read_text()
+    assert (tmp_path / "cmp.png").is_file() and (tmp_path / "cmp.pdf").is_file()
+    final = text.split("## Final PRR")[1].split("##")[0]
+    assert "| reacher | 4 | gail | GAIL | laptop | 2 | 0.91 |" in final
+    assert "| reacher | 4 | dac | DAC (beyond the paper) | dac | 2 | 0.97 |" in final
+    assert "mgail" not in text and "hopper" not in text
+    reach = text.split("## Interactions to PRR 0.9 and 1.0")[1].splitlines()
+    header = next(line for line in reach if line.startswith("| task"))
+    dac = next(line for line in reach if "| dac |" in line)
+    cells = dict(zip(header.strip("|").split(" | "), dac.strip("|").split(" | ")))
+    assert float(cells["to_0.9"]) == 20_000 and float(cells["gail_over_dac_0.9"]) == 10

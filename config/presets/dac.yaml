@@ -14,6 +14,7 @@ ds:
   hopper: [4, 25]
 seeds: [0, 1, 2]
 algos: [dac]
+compare_with: {preset: laptop, algos: [ours, gail, bc]}  # the same experts, datasets and evaluation seeds
 common:
   eval_every: 10000
   eval_episodes: 10
