@@ -25,7 +25,6 @@ from __future__ import annotations
 import argparse
 import statistics
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +35,7 @@ from algos.common import float_mode
 from algos.config import run_config
 from algos.dpig import build_agent, train_batch
 from algos.tasks import get_task, make_env
+from benchmarks.bench_dpig_update import time_it
 
 VARIANTS = ("ours", "ours_nossf", "ours_int")
 TASK = "hopper"
@@ -81,19 +81,6 @@ def measure(preset: str, k: int, interactions: int, singles: int, rounds: int, d
             "ratio": statistics.median(b / s for b, s in zip(batch_rates, single_rates))}
 
 
-def _timed(fn, n: int, device: str) -> float:
-    """Milliseconds per call of ``fn`` over ``n`` calls (after one untimed call)."""
-    fn()
-    if device == "cuda":
-        torch.cuda.synchronize()
-    start = time.perf_counter()
-    for _ in range(n):
-        fn()
-    if device == "cuda":
-        torch.cuda.synchronize()
-    return (time.perf_counter() - start) / n * 1000
-
-
 def breakdown(preset: str, k: int, steps: int, device: str) -> dict:
     """Milliseconds per batch step of its parts: ``update`` (all K members' R, V and policy steps),
     ``act`` (K observations to the device, the policies, the actions back to NumPy) and ``env`` (K
@@ -117,9 +104,9 @@ def breakdown(preset: str, k: int, steps: int, device: str) -> dict:
                 env.reset()
 
     with float_mode(cfgs[0]["flush_denormal"]):
-        parts = {"update": _timed(agent.update, steps, device),
-                 "act": _timed(lambda: agent.act(obs)[1].cpu().numpy(), steps, device),
-                 "env": _timed(env_step, steps, "cpu")}
+        parts = {"update": time_it(agent.update, steps, device) * 1000,
+                 "act": time_it(lambda: agent.act(obs)[1].cpu().numpy(), steps, device) * 1000,
+                 "env": time_it(env_step, steps, "cpu") * 1000}
     for env in envs:
         env.close()
     return parts
