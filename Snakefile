@@ -19,6 +19,8 @@ if "study" in P:
     include: "rules/study.smk"
 
 
+include: "rules/batch.smk"
+
 rule all:
     default_target: True
     input:

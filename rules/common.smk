@@ -2,6 +2,7 @@
 import os
 import subprocess
 import time
+from typing import NamedTuple
 
 from algos.config import load_preset
 from algos.datasets import dataset_file
@@ -75,6 +76,19 @@ def cell_batch(task, ds):
     before it runs) a finished run while it trains the others."""
     members = [(a, s) for a in BATCH_ALGOS for s in P["seeds"]]
     return [(a, s) for a, s in members if not os.path.isfile(run_path(task, ds, a, s))] or members
+
+
+class BatchJob(NamedTuple):
+    """One job that trains several runs in one process (`batch: cell`; the rule in rules/batch.smk)."""
+
+    name: str  # the rule's name
+    task: str
+    demos: str  # the expert dataset its runs read
+    outputs: list[str]  # each run's log.csv
+    flags: str  # the `algos run` flags that name its runs and their changes (not --preset, --threads)
+
+
+BATCH_JOBS: list[BatchJob] = []  # filled by rules/runs.smk and rules/study.smk
 
 
 def grid(algos, tasks=None):

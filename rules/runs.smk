@@ -30,37 +30,16 @@ rule run:
         "--seed {wildcards.seed} --preset {params.preset} --threads {threads} > {log} 2>&1"
 
 
-# `batch: cell`: one job per (task, ds) cell; named rules, since each job's outputs are its own list.
+# `batch: cell`: one job per (task, ds) cell trains its Ours-family runs (rule in rules/batch.smk).
 for task in P["tasks"] if BATCH_ALGOS else []:
     for ds in P["ds"][task]:
         members = cell_batch(task, ds)
-
-        rule:
-            name:
-                f"run_batch_{task}_ds{ds}"
-            input:
-                perf=f"{EXPERTS}/{task}/performance.json",
-                demos=ancient(f"{EXPERTS}/{task}/{DEMOS_FILE}"),
-            output:
-                [ensure(run_path(task, ds, a, s), non_empty=True) for a, s in members],
-            params:
-                preset=PRESET,
-                task=task,
-                ds=ds,
-                algos=",".join(dict.fromkeys(a for a, _ in members)),
-                seeds=",".join(str(s) for s in dict.fromkeys(s for _, s in members)),
-            log:
-                f"{LOGS}/runs/{task}_ds{ds}_batch.log",
-            benchmark:
-                f"{LOGS}/runs/{task}_ds{ds}_batch.tsv"
-            threads: 1
-            resources:
-                # K runs in one process: no slower than K single runs; one process's memory plus K runs' buffers
-                runtime=RUN_MINUTES * len(members),
-                mem_mb=2000 + 2000 * len(members),
-                gpu=int(P["common"]["device"] == "cuda"),
-            conda:
-                ENV
-            shell:
-                "python -m algos run --algo {params.algos} --task {params.task} --ds {params.ds} "
-                "--seed {params.seeds} --preset {params.preset} --threads {threads} > {log} 2>&1"
+        algos = ",".join(dict.fromkeys(a for a, _ in members))
+        seeds = ",".join(str(s) for s in dict.fromkeys(s for _, s in members))
+        BATCH_JOBS.append(BatchJob(
+            name=f"run_batch_{task}_ds{ds}",
+            task=task,
+            demos=f"{EXPERTS}/{task}/{DEMOS_FILE}",
+            outputs=[run_path(task, ds, a, s) for a, s in members],
+            flags=f"--algo {algos} --task {task} --ds {ds} --seed {seeds}",
+        ))

@@ -5,7 +5,7 @@ import shlex
 from algos import study as study_plan
 
 STUDY_RUNS = study_plan.planned_runs(P)
-# `batch: cell`: a variant's Ours-family seeds train as one batch job (below); other runs one by one.
+# `batch: cell`: a variant's Ours-family seeds train as one batch job (rules/batch.smk); other runs one by one.
 STUDY_BATCHES = study_plan.batches(STUDY_RUNS) if BATCH_ALGOS else []
 STUDY_SINGLE_ALGOS = [a for a in P["algos"] if not STUDY_BATCHES or a not in BATCH_ALGOS]
 
@@ -42,39 +42,17 @@ rule study_run:
 
 for members in STUDY_BATCHES:
     first = members[0]
-    name = f"{first.task}_ds{first.ds}_{first.algo}-{first.variant}"
-    # each run's directory, filled in per run by `algos run` (a function, so Snakemake leaves the braces)
+    # each run's directory, filled in per run by `algos run`
     out_template = shlex.quote(f"{first.out.parent.parent}/{{algo}}-{first.variant}/seed{{seed}}")
-
-    rule:
-        name:
-            f"study_batch_{name}"
-        input:
-            perf=f"{EXPERTS}/{first.task}/performance.json",
-            demos=ancient(study_plan.demos_path(P, first.task, first.variant)),
-        output:
-            [ensure(f"{run.out}/log.csv", non_empty=True) for run in members],
-        params:
-            preset=PRESET,
-            run=first,
-            seeds=",".join(str(run.seed) for run in members),
-            out=lambda w, template=out_template: template,
-            sets=study_plan.set_flags(P["study"], first.variant),
-        log:
-            f"{LOGS}/runs/{name}_batch.log",
-        benchmark:
-            f"{LOGS}/runs/{name}_batch.tsv"
-        threads: 1
-        resources:
-            runtime=RUN_MINUTES * len(members),
-            mem_mb=2000 + 2000 * len(members),
-            gpu=int(P["common"]["device"] == "cuda"),
-        conda:
-            ENV
-        shell:
-            "python -m algos run --algo {params.run.algo} --task {params.run.task} --ds {params.run.ds} "
-            "--seed {params.seeds} --preset {params.preset} --out {params.out} {params.sets} "
-            "--threads {threads} > {log} 2>&1"
+    seeds = ",".join(str(run.seed) for run in members)
+    BATCH_JOBS.append(BatchJob(
+        name=f"study_batch_{first.task}_ds{first.ds}_{first.algo}-{first.variant}",
+        task=first.task,
+        demos=study_plan.demos_path(P, first.task, first.variant),
+        outputs=[f"{run.out}/log.csv" for run in members],
+        flags=f"--algo {first.algo} --task {first.task} --ds {first.ds} --seed {seeds} "
+        f"--out {out_template} {study_plan.set_flags(P['study'], first.variant)}",
+    ))
 
 
 # The report is committed while runs are still missing, and Snakemake does not look behind an output

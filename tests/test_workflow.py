@@ -145,8 +145,9 @@ def test_dry_run_lists_the_study():
         first = job[0]
         assert f"study_batch_{first.task}_ds{first.ds}_{first.algo}-{first.variant} 1" in words
     assert "results/study/hopper/ds4/ours-tf2017/seed2/log.csv" in result.stdout
-    assert ("--seed 0,1,2 --preset study --out 'results/study/hopper/ds4/{algo}-tf2017/seed{seed}' "
+    assert ("--seed 0,1,2 --out 'results/study/hopper/ds4/{algo}-tf2017/seed{seed}' "
             "--set dpig.obs_norm=expert --set dpig.optimizer=rmsprop_tf --set common.demos=stochastic") in words
+    assert "--preset study --threads 1" in words
 
 
 def test_bad_workflow_config_is_refused_before_any_job():
