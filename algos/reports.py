@@ -364,6 +364,34 @@ def interactions_of(runs: pd.DataFrame) -> pd.DataFrame:
     return _label_beyond_paper(table)
 
 
+def gail_ratios(runs: pd.DataFrame, reach: pd.DataFrame) -> pd.DataFrame:
+    """Per cell, method (not GAIL) and level: GAIL's median interactions to the level over the
+    method's, as text. Where GAIL's median run never reached the level but the method's did, GAIL's
+    budget (its runs' largest interactions) over the method's median, a lower bound, written "> x";
+    "-" where the method never reached it. ``runs``: ``load_runs``' columns; ``reach``:
+    ``interactions_of(runs)``."""
+    budget = runs[runs.algo == "gail"].groupby(["task", "ds"]).interactions.max()
+    gail = reach[reach.algo == "gail"].set_index(["task", "ds"])
+    rows = []
+    for r in reach[reach.algo != "gail"].to_dict("records"):
+        cell = (r["task"], r["ds"])
+        if cell not in gail.index:
+            continue
+        for level in (0.9, 1.0):
+            theirs, ours = gail.loc[cell, f"to_{level}"], r[f"to_{level}"]
+            if not np.isfinite(ours):
+                ratio = "-"
+            elif np.isfinite(theirs):
+                ratio = f"{theirs / ours:.3g}"
+            else:
+                ratio = f"> {budget[cell] / ours:.3g}"
+            rows.append({"task": r["task"], "ds": r["ds"], "method": method_label(r["algo"]), "level": level,
+                         "method_median": ours, "gail_median": theirs,
+                         "gail_reached": int(gail.loc[cell, f"reached_{level}"]),
+                         "gail_budget": float(budget[cell]), "gail_over_method": ratio})
+    return pd.DataFrame(rows)
+
+
 def comparison_runs(preset: str) -> pd.DataFrame:
     """The finished runs of ``preset`` and of its ``compare_with`` preset's methods, on ``preset``'s
     tasks and dataset sizes, with a ``preset`` column."""
@@ -413,13 +441,15 @@ def comparison_report(preset: str, out_md: Path, out_stem: Path) -> None:
     final = last.groupby(["task", "ds", "algo", "preset"], sort=False).agg(
         n=("seed", "nunique"), final_prr=("prr", "mean"), min=("prr", "min"), max=("prr", "max"),
         interactions=("interactions", "max")).reset_index()
-    reach = interactions_of(runs.drop(columns="preset")).drop(columns=["runs"], errors="ignore")
+    reach = interactions_of(runs.drop(columns="preset"))
 
     def ordered(table: pd.DataFrame) -> pd.DataFrame:  # the preset's task order, ds, then the methods' order
         key = table.task.map(cfg["tasks"].index) * 10_000 + table.ds * 10 + table.algo.map(algos.index)
         return table.assign(_key=key).sort_values("_key").drop(columns="_key")
 
     final, reach = ordered(final), ordered(reach)
+    ratios = gail_ratios(runs, reach)
+    reach = reach.drop(columns=["runs", *[c for c in reach.columns if c.startswith("gail_over_")]])
     left = [f"- `{cfg['name']}`: " + "; ".join(cfg["deviations"]),
             f"- `{other['name']}`: " + "; ".join(other["deviations"])]
     text = (f"# {', '.join(map(method_label, cfg['algos']))} beside the paper's methods\n\n"
@@ -429,9 +459,11 @@ def comparison_report(preset: str, out_md: Path, out_stem: Path) -> None:
             + "\n\n## Final PRR (mean, min, max over seeds) and the interactions used\n"
             + _md(_label_beyond_paper(final)) + "\n## Interactions to PRR 0.9 and 1.0\n"
             "Median over seeds with a 95% bootstrap interval (`lo`, `hi`); inf: the median run never "
-            "reached the level; `reached_x`: the seeds that did. `gail_over_<method>_x`: GAIL's median "
-            "over the method's (inf where GAIL never reached the level: its budget over the method's is a "
-            "lower bound).\n" + _md(reach))
+            "reached the level; `reached_x`: the seeds that did.\n" + _md(reach)
+            + "\n## GAIL's interactions over each method's\n"
+            "`gail_over_method`: GAIL's median interactions to the level over the method's. Where GAIL's "
+            "median run never reached the level (`gail_median` inf), its budget over the method's median "
+            "(`> x`, a lower bound); `-` where the method's median run never reached it.\n" + _md(ratios))
     atomic_write_text(out_md, text)
 
 

@@ -43,7 +43,8 @@ def _fake_run(root, preset, task, ds, algo, seed, prr, every):
 
 def test_comparison_puts_dac_beside_the_other_presets_methods(tmp_path, monkeypatch):
     """The dac preset's `compare_with` (laptop: ours, gail, bc): DAC's runs and laptop's GAIL in one
-    table, GAIL's interactions to PRR 0.9 over DAC's, and laptop's methods not listed left out."""
+    table, GAIL's interactions to PRR 0.9 over DAC's (a lower bound from GAIL's budget where GAIL
+    never reached it), and laptop's methods not listed left out."""
     from algos.reports import comparison_report
 
     monkeypatch.chdir(tmp_path)
@@ -51,6 +52,8 @@ def test_comparison_puts_dac_beside_the_other_presets_methods(tmp_path, monkeypa
         _fake_run(tmp_path, "dac", "reacher", 4, "dac", seed, [0.0, 0.5, 0.95, 0.97], every=10_000)  # 0.9 at 20k
         _fake_run(tmp_path, "laptop", "reacher", 4, "gail", seed, [0.0, 0.5, 0.91], every=100_000)  # at 200k
         _fake_run(tmp_path, "laptop", "reacher", 4, "mgail", seed, [0.0, 1.0], every=1000)  # not compared
+        _fake_run(tmp_path, "dac", "reacher", 25, "dac", seed, [0.0, 0.95], every=20_000)  # 0.9 at 20k
+        _fake_run(tmp_path, "laptop", "reacher", 25, "gail", seed, [0.0, 0.5, 0.6], every=150_000)  # never
     comparison_report("dac", tmp_path / "cmp.md", tmp_path / "cmp")
     text = (tmp_path / "cmp.md").read_text()
     assert (tmp_path / "cmp.png").is_file() and (tmp_path / "cmp.pdf").is_file()
@@ -58,8 +61,11 @@ def test_comparison_puts_dac_beside_the_other_presets_methods(tmp_path, monkeypa
     assert "| reacher | 4 | gail | GAIL | laptop | 2 | 0.91 |" in final
     assert "| reacher | 4 | dac | DAC (beyond the paper) | dac | 2 | 0.97 |" in final
     assert "mgail" not in text and "hopper" not in text
-    reach = text.split("## Interactions to PRR 0.9 and 1.0")[1].splitlines()
+    reach = text.split("## Interactions to PRR 0.9 and 1.0")[1].split("##")[0].splitlines()
     header = next(line for line in reach if line.startswith("| task"))
     dac = next(line for line in reach if "| dac |" in line)
-    cells = dict(zip(header.strip("|").split(" | "), dac.strip("|").split(" | ")))
-    assert float(cells["to_0.9"]) == 20_000 and float(cells["gail_over_dac_0.9"]) == 10
+    assert float(dict(zip(header.strip("|").split(" | "), dac.strip("|").split(" | ")))["to_0.9"]) == 20_000
+    ratios = text.split("## GAIL's interactions over each method's")[1].splitlines()
+    assert "| reacher | 4 | DAC (beyond the paper) | 0.9 | 2e+04 | 2e+05 | 2 | 2e+05 | 10 |" in ratios
+    assert "| reacher | 25 | DAC (beyond the paper) | 0.9 | 2e+04 | inf | 0 | 3e+05 | > 15 |" in ratios
+    assert "| reacher | 25 | DAC (beyond the paper) | 1 | inf | inf | 0 | 3e+05 | - |" in ratios
