@@ -7,7 +7,9 @@ budget, so a cell where Ours did not reach PRR 0.9 within fewer interactions tha
 episodes is *not testable* rather than *does not hold*; a comparison between two methods neither of
 which reached PRR 0.5 says nothing about either and is *not testable* as well. The numbers come from
 the tables beside the runs (``final.csv``, ``interactions.csv``, ``table1.csv``) and, for Hopper, from
-the study (``results/study/study.csv``) where it has been run.
+the study (``results/study/study.csv``) where it has been run; C2 and C3 on Hopper ds 4 are decided
+again against the GAIL the paper compared with (the paper preset's 50,000 pairs per iteration, one
+seed) where that run or its early stop's note exists.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from algos.config import DISPLAY_NAMES
+from algos.config import DISPLAY_NAMES, load_preset
 from algos.tasks import get_task
 
 REACHED = 0.9  # "PRR about 1"
@@ -25,6 +27,11 @@ MEANINGFUL = 0.5  # below this for both methods, a comparison is not testable
 MARGIN = 0.05  # differences of final PRR smaller than this count as equal
 HOLDS, FAILS, UNTESTABLE = "holds", "does not hold", "not testable at this preset's budget"
 STUDY_CSV = Path("results") / "study" / "study.csv"
+# The GAIL the paper compared with (the paper preset: 50,000 pairs per iteration), Hopper ds 4 seed 0:
+# the finished run, or the note of a run stopped early.
+PAPER_GAIL_RUN = Path("results") / "paper" / "hopper" / "ds4" / "gail" / "seed0" / "log.csv"
+PAPER_GAIL_NOTE = Path("results") / "notes" / "hopper" / "ds4" / "gail_paper_settings" / "seed0" / "partial_log.csv"
+SOURCES = (STUDY_CSV, PAPER_GAIL_RUN, PAPER_GAIL_NOTE)  # read beside each preset's own tables
 
 
 def ours_budget(preset: dict, task: str) -> tuple[int, int]:
@@ -77,6 +84,17 @@ def claim_c1(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
     return _overall(verdicts), lines
 
 
+def _c2_verdict(ours: float, gail: float, gail_total: int, ours_short: str) -> tuple[str, str]:
+    """C2's rule on one cell: interactions to PRR 0.9 of Ours and GAIL (inf: never), GAIL's
+    interactions run, and the verdict where Ours never reached it."""
+    if not np.isfinite(ours):
+        return ours_short, "Ours never reached it"
+    if np.isfinite(gail):
+        return (HOLDS if gail / ours >= 10 else FAILS), f"GAIL / Ours = {gail / ours:.1f}"
+    bound = gail_total / ours
+    return (HOLDS if bound >= 10 else UNTESTABLE), f"GAIL never reached it in {gail_total:,}: ratio > {bound:.1f}"
+
+
 def claim_c2(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
     lines, verdicts = [], []
     for task, ds in _cells(final):
@@ -85,14 +103,7 @@ def claim_c2(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
             continue
         pairs, gail_total = gail_budget(preset, task)
         budget, paper = ours_budget(preset, task)
-        if not np.isfinite(ours):
-            v, what = (UNTESTABLE if budget < paper else FAILS), "Ours never reached it"
-        elif np.isfinite(gail):
-            v, what = (HOLDS if gail / ours >= 10 else FAILS), f"GAIL / Ours = {gail / ours:.1f}"
-        else:
-            bound = gail_total / ours
-            v = HOLDS if bound >= 10 else UNTESTABLE
-            what = f"GAIL never reached it in {gail_total:,}: ratio > {bound:.1f}"
+        v, what = _c2_verdict(ours, gail, gail_total, UNTESTABLE if budget < paper else FAILS)
         verdicts.append(v)
         lines.append(f"{task} ds {ds} (GAIL {pairs:,} pairs per iteration): interactions to PRR {REACHED}: "
                      f"Ours {_n(ours)}, GAIL {_n(gail)}; {what}: {v}")
@@ -211,6 +222,59 @@ def study_lines(study_csv: Path = STUDY_CSV) -> list[str]:
     return lines
 
 
+def _paper_gail_log(run: Path, note: Path) -> tuple[pd.DataFrame, str] | None:
+    """The paper-settings GAIL's log and how far it ran (with the file), from the finished run or
+    the early stop's note."""
+    budget = gail_budget(load_preset("paper"), "hopper")[1]
+    if run.is_file():
+        log = pd.read_csv(run)
+        return log, f"finished at {int(log.interactions.max()):,} interactions; `{run}`"
+    if note.is_file():
+        log = pd.read_csv(note)
+        return log, f"stopped early at {int(log.interactions.max()):,} of its {budget:,} interactions; `{note}`"
+    return None
+
+
+def paper_gail_lines(study_csv: Path = STUDY_CSV, run: Path = PAPER_GAIL_RUN, note: Path = PAPER_GAIL_NOTE,
+                     ) -> dict[str, list[str]]:
+    """C2's and C3's rules on Hopper ds 4 against the GAIL the paper compared with (the paper preset's
+    settings, 50,000 pairs per iteration, seed 0), beside each Ours variant of the study whose median
+    run reached PRR 0.9; Markdown list items per claim. A run stopped early bounds GAIL's
+    interactions from below only by what it ran."""
+    from algos.reports import PAPER_TABLE1, cpu_time_kind, time_to_expert
+
+    found = _paper_gail_log(run, note)
+    if found is None or not study_csv.is_file():
+        return {}
+    gail_log, ran = found
+    study = pd.read_csv(study_csv)
+    fast = study[(study.task == "hopper") & (study.ds == 4) & (study.method == "Ours")
+                 & np.isfinite(study["to PRR 0.9"])].sort_values("to PRR 0.9")
+    if fast.empty:
+        return {}
+    gail_to = float(gail_log[(gail_log.prr >= REACHED) & (gail_log.interactions > 0)].interactions.min())
+    gail_to = gail_to if np.isfinite(gail_to) else float("inf")
+    gail_cpu, gail_crit, _ = time_to_expert(gail_log)
+    pairs = gail_budget(load_preset("paper"), "hopper")[0]
+    paper_ratio = PAPER_TABLE1["hopper"][get_task("hopper").dataset_sizes.index(4)]
+    head = f"hopper ds 4 against the paper's GAIL ({pairs:,} pairs per iteration, seed 0, {ran})"
+    c2, c3 = [f"- {head}:"], [f"- {head}:"]
+    for r in fast.to_dict("records"):
+        v, what = _c2_verdict(r["to PRR 0.9"], gail_to, int(gail_log.interactions.max()), UNTESTABLE)
+        c2.append(f"  - the study's `{r['variant']}` ({r['n']} seeds): interactions to PRR {REACHED}: "
+                  f"Ours {_n(r['to PRR 0.9'])}, GAIL {_n(gail_to)}; {what}: {v}")
+        dirs = r["runs"].split()
+        times = [time_to_expert(pd.read_csv(Path(d) / "log.csv")) for d in dirs]
+        ours_cpu = float(np.mean([t for t, _, _ in times]))
+        ours_crit = "".join(sorted({c for _, c, _ in times}))
+        both = gail_crit == "a" and ours_crit == "a"
+        v = (HOLDS if gail_cpu / ours_cpu >= 1 else FAILS) if both else UNTESTABLE
+        c3.append(f"  - the study's `{r['variant']}` (Ours' CPU time: {cpu_time_kind(dirs)}): CPU s to the "
+                  f"expert: GAIL {gail_cpu:,.0f}, Ours {ours_cpu:,.0f}; ratio {gail_cpu / ours_cpu:.2f} (paper "
+                  f"{paper_ratio:.2f}), criteria GAIL {gail_crit} / Ours {ours_crit}: {v}")
+    return {"C2": c2, "C3": c3}
+
+
 def claims_markdown(preset: dict, tables_dir: Path, runs: pd.DataFrame) -> str:
     """The *Claims* section for the tasks ``preset`` ran."""
     tables = {name: pd.read_csv(Path(tables_dir) / f"{name}.csv") for name in ("final", "interactions", "table1")}
@@ -225,5 +289,7 @@ def claims_markdown(preset: dict, tables_dir: Path, runs: pd.DataFrame) -> str:
         out += [f"- {line}" for line in lines] or ["- no cell of this preset has the runs this claim needs"]
         if key in ("C1", "C5") and "hopper" in set(tables["final"].task):
             out += study_lines()
+        if key in ("C2", "C3") and "hopper" in set(tables["final"].task):
+            out += paper_gail_lines().get(key, [])
         out.append("")
     return "\n".join(out)

@@ -4,6 +4,7 @@ import subprocess
 import time
 from typing import NamedTuple
 
+from algos.claims import SOURCES as CLAIM_SOURCES
 from algos.config import load_preset
 from algos.datasets import dataset_file
 from algos.tasks import get_task

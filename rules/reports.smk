@@ -71,7 +71,9 @@ rule table2:
 
 rule paper_tables:
     input:
-        rules.tables.output,
+        tables=rules.tables.output,
+        # the study's table and the paper-settings GAIL, where they exist (algos/claims.py)
+        claims=[str(path) for path in CLAIM_SOURCES if path.is_file()],
     output:
         PAPER_TABLES,
     params:

@@ -136,3 +136,34 @@ def test_claims_cite_the_longest_study_runs_first(tmp_path):
     lines = claims.study_lines(tmp_path / "study.csv")
     assert lines[0].startswith("- The study on Hopper") and all(line.startswith("  - ") for line in lines[1:])
     assert [line.split("`")[1] for line in lines[1:]] == ["tf2017__long", "tf2017", "paper"]
+
+
+def test_claims_decide_c2_and_c3_against_the_paper_settings_gail(tmp_path):
+    """The paper's GAIL (one seed) beside the study's variants that reached PRR 0.9: C2 from the
+    interactions to 0.9, C3 from the CPU time to PRR 1; a run stopped early gives only a bound."""
+    dirs = []
+    for seed in range(3):  # Ours: PRR 0.9 at 300k, PRR 1 after 1000 CPU s
+        d = tmp_path / "ours-v" / f"seed{seed}"
+        d.mkdir(parents=True)
+        (d / "config.yaml").write_text("batch: {size: 3}\n")
+        pd.DataFrame({"interactions": [0, 300_000, 400_000], "prr": [0.0, 0.95, 1.01],
+                      "cpu_time_s": [0.0, 800.0, 1000.0]}).to_csv(d / "log.csv", index=False)
+        dirs.append(str(d))
+    pd.DataFrame([{"task": "hopper", "ds": 4, "method": "Ours", "variant": "v", "n": 3, "to PRR 0.9": 300_000,
+                   "runs": " ".join(dirs)}]).to_csv(tmp_path / "study.csv", index=False)
+    run, note = tmp_path / "gail" / "log.csv", tmp_path / "note" / "partial_log.csv"
+    note.parent.mkdir()
+    pd.DataFrame({"interactions": [0, 350_000, 700_000], "prr": [0.0, 0.3, 0.5],
+                  "cpu_time_s": [0.0, 250.0, 500.0]}).to_csv(note, index=False)
+    lines = claims.paper_gail_lines(tmp_path / "study.csv", run, note)
+    assert "stopped early at 700,000" in lines["C2"][0]
+    assert lines["C2"][1].endswith("GAIL never reached it in 700,000: ratio > 2.3: " + claims.UNTESTABLE)
+    assert lines["C3"][1].endswith("criteria GAIL b / Ours a: " + claims.UNTESTABLE)
+    run.parent.mkdir()
+    pd.DataFrame({"interactions": [0, 4_000_000, 6_000_000], "prr": [0.0, 0.92, 1.0],
+                  "cpu_time_s": [0.0, 3000.0, 4000.0]}).to_csv(run, index=False)
+    lines = claims.paper_gail_lines(tmp_path / "study.csv", run, note)  # the finished run wins over the note
+    assert "finished at 6,000,000" in lines["C2"][0]
+    assert lines["C2"][1].endswith("GAIL / Ours = 13.3: " + claims.HOLDS)
+    assert "batch shares (K=3)" in lines["C3"][1] and "ratio 4.00 (paper 4.29)" in lines["C3"][1]
+    assert lines["C3"][1].endswith("criteria GAIL a / Ours a: " + claims.HOLDS)
