@@ -110,11 +110,15 @@ def claim_c2(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
     return _overall(verdicts), lines
 
 
+def _c3_verdict(ratio: float, criterion_gail: str, criterion_ours: str) -> str:
+    """C3's rule on one cell: GAIL's CPU time over Ours' to the expert, and each one's criterion."""
+    return (HOLDS if ratio >= 1 else FAILS) if criterion_gail == criterion_ours == "a" else UNTESTABLE
+
+
 def claim_c3(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
     lines, verdicts = [], []
     for row in t1.itertuples(index=False):
-        both_reached = row.criterion_gail == "a" and row.criterion_ours == "a"
-        v = (HOLDS if row.ratio >= 1 else FAILS) if both_reached else UNTESTABLE
+        v = _c3_verdict(row.ratio, row.criterion_gail, row.criterion_ours)
         verdicts.append(v)
         pairs, _ = gail_budget(preset, row.task)
         kind = getattr(row, "ours_time_kind", "single runs")
@@ -222,10 +226,9 @@ def study_lines(study_csv: Path = STUDY_CSV) -> list[str]:
     return lines
 
 
-def _paper_gail_log(run: Path, note: Path) -> tuple[pd.DataFrame, str] | None:
+def _paper_gail_log(run: Path, note: Path, budget: int) -> tuple[pd.DataFrame, str] | None:
     """The paper-settings GAIL's log and how far it ran (with the file), from the finished run or
-    the early stop's note."""
-    budget = gail_budget(load_preset("paper"), "hopper")[1]
+    the early stop's note; ``budget``: its interactions if it ran to the end."""
     if run.is_file():
         log = pd.read_csv(run)
         return log, f"finished at {int(log.interactions.max()):,} interactions; `{run}`"
@@ -241,9 +244,10 @@ def paper_gail_lines(study_csv: Path = STUDY_CSV, run: Path = PAPER_GAIL_RUN, no
     settings, 50,000 pairs per iteration, seed 0), beside each Ours variant of the study whose median
     run reached PRR 0.9; Markdown list items per claim. A run stopped early bounds GAIL's
     interactions from below only by what it ran."""
-    from algos.reports import PAPER_TABLE1, cpu_time_kind, time_to_expert
+    from algos.reports import PAPER_TABLE1, cpu_time_kind, interactions_to, mean_time_to_expert, time_to_expert
 
-    found = _paper_gail_log(run, note)
+    pairs, budget = gail_budget(load_preset("paper"), "hopper")
+    found = _paper_gail_log(run, note, budget)
     if found is None or not study_csv.is_file():
         return {}
     gail_log, ran = found
@@ -252,10 +256,8 @@ def paper_gail_lines(study_csv: Path = STUDY_CSV, run: Path = PAPER_GAIL_RUN, no
                  & np.isfinite(study["to PRR 0.9"])].sort_values("to PRR 0.9")
     if fast.empty:
         return {}
-    gail_to = float(gail_log[(gail_log.prr >= REACHED) & (gail_log.interactions > 0)].interactions.min())
-    gail_to = gail_to if np.isfinite(gail_to) else float("inf")
+    gail_to = interactions_to(gail_log, REACHED)
     gail_cpu, gail_crit, _ = time_to_expert(gail_log)
-    pairs = gail_budget(load_preset("paper"), "hopper")[0]
     paper_ratio = PAPER_TABLE1["hopper"][get_task("hopper").dataset_sizes.index(4)]
     head = f"hopper ds 4 against the paper's GAIL ({pairs:,} pairs per iteration, seed 0, {ran})"
     c2, c3 = [f"- {head}:"], [f"- {head}:"]
@@ -264,11 +266,8 @@ def paper_gail_lines(study_csv: Path = STUDY_CSV, run: Path = PAPER_GAIL_RUN, no
         c2.append(f"  - the study's `{r['variant']}` ({r['n']} seeds): interactions to PRR {REACHED}: "
                   f"Ours {_n(r['to PRR 0.9'])}, GAIL {_n(gail_to)}; {what}: {v}")
         dirs = r["runs"].split()
-        times = [time_to_expert(pd.read_csv(Path(d) / "log.csv")) for d in dirs]
-        ours_cpu = float(np.mean([t for t, _, _ in times]))
-        ours_crit = "".join(sorted({c for _, c, _ in times}))
-        both = gail_crit == "a" and ours_crit == "a"
-        v = (HOLDS if gail_cpu / ours_cpu >= 1 else FAILS) if both else UNTESTABLE
+        ours_cpu, ours_crit, _ = mean_time_to_expert([pd.read_csv(Path(d) / "log.csv") for d in dirs])
+        v = _c3_verdict(gail_cpu / ours_cpu, gail_crit, ours_crit)
         c3.append(f"  - the study's `{r['variant']}` (Ours' CPU time: {cpu_time_kind(dirs)}): CPU s to the "
                   f"expert: GAIL {gail_cpu:,.0f}, Ours {ours_cpu:,.0f}; ratio {gail_cpu / ours_cpu:.2f} (paper "
                   f"{paper_ratio:.2f}), criteria GAIL {gail_crit} / Ours {ours_crit}: {v}")

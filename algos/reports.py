@@ -159,6 +159,14 @@ def time_to_expert(log: pd.DataFrame) -> tuple[float, str, float]:
     return float(row.cpu_time_s), "b", float(row.prr)
 
 
+def mean_time_to_expert(logs: list[pd.DataFrame]) -> tuple[float, str, float]:
+    """``time_to_expert`` over seeds: the mean CPU time, the criteria the seeds used ("a", "b" or
+    "ab"), and the mean PRR at those times."""
+    times = [time_to_expert(log) for log in logs]
+    return (float(np.mean([t for t, _, _ in times])), "".join(sorted({c for _, c, _ in times})),
+            float(np.mean([p for _, _, p in times])))
+
+
 def cpu_time_kind(run_dirs: list[str]) -> str:
     """What the runs' ``cpu_time_s`` is: a single run's own, or a batch member's share (the batch's CPU
     time / K, from ``batch.size`` in its config.yaml), which is not what one run alone costs."""
@@ -178,22 +186,20 @@ def table1(preset: str) -> pd.DataFrame:
     runs = load_runs(preset, ["ours", "gail"])
     rows = []
     for (task, ds), cell in runs.groupby(["task", "ds"], sort=False):
-        per = {}
-        for algo in ("ours", "gail"):
-            logs = [g for _, g in cell[cell.algo == algo].groupby("seed")]
-            per[algo] = [time_to_expert(g) for g in logs], sorted(set(cell[cell.algo == algo].run_dir))
-        if not per["ours"][0] or not per["gail"][0]:
+        logs = {a: [g for _, g in cell[cell.algo == a].groupby("seed")] for a in ("ours", "gail")}
+        if not logs["ours"] or not logs["gail"]:
             continue
-        cpu = {a: float(np.mean([t for t, _, _ in per[a][0]])) for a in per}
-        crit = {a: "".join(sorted({c for _, c, _ in per[a][0]})) for a in per}
-        level = {a: float(np.mean([p for _, _, p in per[a][0]])) for a in per}
+        cpu, crit, level = {}, {}, {}
+        for a in logs:
+            cpu[a], crit[a], level[a] = mean_time_to_expert(logs[a])
+        dirs = {a: sorted(set(cell[cell.algo == a].run_dir)) for a in logs}
         ds_index = get_task(task).dataset_sizes.index(ds)
         rows.append({"task": task, "ds": ds, "ratio": cpu["gail"] / cpu["ours"],
-                     "ours_time_kind": cpu_time_kind(per["ours"][1]), "paper_ratio": PAPER_TABLE1[task][ds_index], "cpu_s_gail": cpu["gail"],
+                     "ours_time_kind": cpu_time_kind(dirs["ours"]), "paper_ratio": PAPER_TABLE1[task][ds_index], "cpu_s_gail": cpu["gail"],
                      "cpu_s_ours": cpu["ours"], "criterion_gail": crit["gail"], "criterion_ours": crit["ours"],
                      "prr_gail": level["gail"], "prr_ours": level["ours"],
-                     "n_gail": len(per["gail"][0]), "n_ours": len(per["ours"][0]),
-                     "runs": " ".join(per["gail"][1] + per["ours"][1])})
+                     "n_gail": len(logs["gail"]), "n_ours": len(logs["ours"]),
+                     "runs": " ".join(dirs["gail"] + dirs["ours"])})
     return pd.DataFrame(rows, columns=TABLE1_COLUMNS)
 
 
