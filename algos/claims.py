@@ -219,11 +219,22 @@ def study_lines(study_csv: Path = STUDY_CSV) -> list[str]:
         ["interactions", "AUC"], ascending=False)
     lines = [f"- The study on Hopper ({study_csv.parent / 'study.md'}), Ours' variants, the longest runs first, "
              "then by area under the PRR curve:"]
-    lines += [f"  - `{r['variant']}` ({r['n']} seeds, {r['interactions']:,} interactions): final PRR "
+    lines += [f"  - `{r['variant']}` ({_seeds(r)}, {r['interactions']:,} interactions): final PRR "
               f"{r['final PRR']:.2f} ({r['min']:.2f}-{r['max']:.2f}), best {r['best PRR']:.2f}, "
               f"PRR 0.9 at some evaluation in {r['reached 0.9']} of {r['n']} seeds"
               for _, r in ours.head(5).iterrows()]
     return lines
+
+
+def _seeds(row: dict) -> str:
+    """``row``'s seeds, with how many are partial (unfinished runs' evaluations so far)."""
+    partial = row["n"] - row.get("finished", row["n"])
+    return f"{row['n']} seeds" + (f", {partial} of them partial, so far" if partial else "")
+
+
+def _finished(study: pd.DataFrame) -> pd.Series:
+    """The study rows whose every run ran to its budget."""
+    return study["finished"] == study["n"] if "finished" in study else pd.Series(True, index=study.index)
 
 
 def _paper_gail_log(run: Path, note: Path, budget: int) -> tuple[pd.DataFrame, str] | None:
@@ -242,7 +253,7 @@ def paper_gail_lines(study_csv: Path = STUDY_CSV, run: Path = PAPER_GAIL_RUN, no
                      ) -> dict[str, list[str]]:
     """C2's and C3's rules on Hopper ds 4 against the GAIL the paper compared with (the paper preset's
     settings, 50,000 pairs per iteration, seed 0), beside each Ours variant of the study whose median
-    run reached PRR 0.9; Markdown list items per claim. A run stopped early bounds GAIL's
+    run reached PRR 0.9 (finished variants only); Markdown list items per claim. A run stopped early bounds GAIL's
     interactions from below only by what it ran."""
     from algos.reports import PAPER_TABLE1, cpu_time_kind, interactions_to, mean_time_to_expert, time_to_expert
 
@@ -252,7 +263,7 @@ def paper_gail_lines(study_csv: Path = STUDY_CSV, run: Path = PAPER_GAIL_RUN, no
         return {}
     gail_log, ran = found
     study = pd.read_csv(study_csv)
-    fast = study[(study.task == "hopper") & (study.ds == 4) & (study.method == "Ours")
+    fast = study[(study.task == "hopper") & (study.ds == 4) & (study.method == "Ours") & _finished(study)
                  & np.isfinite(study["to PRR 0.9"])].sort_values("to PRR 0.9")
     if fast.empty:
         return {}

@@ -219,7 +219,8 @@ class RunLog:
     """Rows of ``log.csv`` (one per evaluation), kept in memory and in the checkpoint.
 
     ``progress.csv`` mirrors the rows while a run goes on; ``log.csv`` is written once, atomically, at
-    the end, so a half-finished run never passes for a finished one.
+    the end, so a half-finished run never passes for a finished one. It supersedes the
+    ``partial_log.csv`` that an earlier stop may have left (see ``algos.study``).
     """
 
     def __init__(self, run_dir: Path, extra_columns: Sequence[str], rows: list[dict] | None = None):
@@ -244,7 +245,8 @@ class RunLog:
 
     def finish(self) -> None:
         atomic_write_text(self.run_dir / "log.csv", self._csv())
-        (self.run_dir / "progress.csv").unlink(missing_ok=True)
+        for stale in ("progress.csv", "partial_log.csv"):
+            (self.run_dir / stale).unlink(missing_ok=True)
 
 
 def rng_state(np_rng: np.random.Generator, generator: torch.Generator) -> dict:

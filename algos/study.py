@@ -31,6 +31,9 @@ from algos.config import DISPLAY_NAMES, ConfigError
 
 ROOT = Path("results") / "study"
 PHASE_SEP = "__"
+# An unfinished run's evaluations so far, copied from its progress.csv when the work on it stops and
+# committed; the report shows such runs as partial. A finished run's log.csv supersedes it.
+PARTIAL_LOG = "partial_log.csv"
 
 
 @dataclass(frozen=True)
@@ -88,8 +91,23 @@ def set_flags(study: dict, variant: str) -> str:
 
 
 def read_log(run: StudyRun) -> pd.DataFrame | None:
+    """The finished run's log.csv; None while it is unfinished."""
     path = run.out / "log.csv"
     return pd.read_csv(path) if path.is_file() else None
+
+
+def read_partial_log(run: StudyRun) -> pd.DataFrame | None:
+    """An unfinished run's committed evaluations so far (``partial_log.csv``); None for a finished run."""
+    path = run.out / PARTIAL_LOG
+    return pd.read_csv(path) if path.is_file() and read_log(run) is None else None
+
+
+def budget(run: StudyRun) -> int | None:
+    """The interactions ``run`` trains for (its config.yaml's ``dpig.max_interactions``)."""
+    path = run.out / "config.yaml"
+    cfg = yaml.safe_load(path.read_text()) if path.is_file() else {}
+    value = (cfg.get("dpig") or {}).get("max_interactions")
+    return int(value) if value is not None else None
 
 
 def batch_size(run: StudyRun) -> int:
@@ -182,18 +200,18 @@ def batches(runs: list[StudyRun], batched_algos: tuple[str, ...] = ("ours", "our
 # -- the report --------------------------------------------------------------------------------------
 
 def summary(preset: dict) -> pd.DataFrame:
-    """One row per (phase, task, algo, variant) with finished runs: what changed and what it gave."""
+    """One row per (phase, task, algo, variant) with finished or partial runs: what changed and what it
+    gave; ``finished`` counts the runs that ran to their budget (the others are partial)."""
     from algos.reports import interactions_to  # reports imports torch; the Snakefile imports this module
 
     s = preset["study"]
     groups: dict[tuple, list[tuple[StudyRun, pd.DataFrame]]] = {}
-    for run in planned_runs(preset):
-        log = read_log(run)
-        if log is not None:
-            groups.setdefault((run.phase, run.task, run.ds, run.algo, run.variant), []).append((run, log))
+    for run, log in logged_runs(preset):
+        groups.setdefault((run.phase, run.task, run.ds, run.algo, run.variant), []).append((run, log))
     rows = []
     for (phase, task, ds, algo, variant), members in groups.items():
         logs = [log for _, log in members]
+        finished = sum(read_log(run) is not None for run, _ in members)
         final = np.array([log.prr.iloc[-1] for log in logs])
         no_interactions = all((log.interactions == 0).all() for log in logs)  # BC
         to = {lv: [np.nan if no_interactions else interactions_to(log, lv) for log in logs] for lv in (0.5, 0.9)}
@@ -202,7 +220,7 @@ def summary(preset: dict) -> pd.DataFrame:
             "phase": phase, "task": task, "ds": ds, "method": DISPLAY_NAMES[algo], "variant": variant,
             "what changed": variant_label(s, variant) + (
                 " [" + ", ".join(variant_changes(s, variant)) + "]" if variant_changes(s, variant) else ""),
-            "n": len(logs), "interactions": int(max(log.interactions.iloc[-1] for log in logs)),
+            "n": len(logs), "finished": finished, "interactions": int(max(log.interactions.iloc[-1] for log in logs)),
             "final PRR": final.mean(), "min": final.min(), "max": final.max(),
             "best PRR": float(max(log.prr.max() for log in logs)),
             "AUC": float(np.mean([area_under_prr(log) for log in logs])),
@@ -214,6 +232,27 @@ def summary(preset: dict) -> pd.DataFrame:
             "runs": " ".join(str(run.out) for run, _ in members),
         })
     return pd.DataFrame(rows)
+
+
+def logged_runs(preset: dict) -> list[tuple[StudyRun, pd.DataFrame]]:
+    """The planned runs with a log, finished or partial, and that log."""
+    logged = []
+    for run in planned_runs(preset):
+        log = read_log(run)
+        log = log if log is not None else read_partial_log(run)
+        if log is not None:
+            logged.append((run, log))
+    return logged
+
+
+def _still_to_run(run: StudyRun) -> str:
+    partial = read_partial_log(run)
+    line = f"- `{run.out}` (phase {run.phase})"
+    if partial is None:
+        return line
+    done, total = int(partial.interactions.iloc[-1]), budget(run)
+    return line + (f": partial, evaluated to {done:,} of {total:,} interactions (`{PARTIAL_LOG}`); it "
+                   "continues from its checkpoint where one is kept, else from the start")
 
 
 def _mean(last: pd.DataFrame, column: str) -> float:
@@ -238,15 +277,17 @@ def markdown(preset: dict, table: pd.DataFrame) -> str:
     missing = [run for run in planned if read_log(run) is None]
     cols = [c for c in table.columns if c != "runs"]
     lines = ["# The study: what matters for Ours", "",
-             "Generated by `snakemake study --config preset=study` from the runs' `log.csv`; do not edit by "
-             "hand. Each row is a variant with its seeds (`n`); `final PRR` is the mean (min, max) of the "
-             "runs' last evaluations; `best PRR` the highest evaluation of any seed; `AUC` the mean PRR "
-             "over the run (trapezoid area under the curve / interactions); `to PRR x` the median "
-             "interactions to the first evaluation at or above x (`never` if most seeds did not reach "
-             "it; `reached x` counts those that did); `R loss`, `V loss` (-K_r, -K_v, Eq. 9-10) and "
-             "`mean v` (the SSF weight) are the last evaluation's means over seeds; `CPU s` the training "
-             "CPU time of a run: for runs trained K at a time in one process (`batch K`), its share, the "
-             "batch's time / K. Variants marked *beyond the paper* change the method itself.", "",
+             "Generated by `snakemake study --config preset=study` from the runs' `log.csv` (or "
+             "`partial_log.csv`); do not edit by hand. Each row is a variant with its seeds (`n`); "
+             "`final PRR` is the mean (min, max) of the runs' last evaluations; `best PRR` the highest "
+             "evaluation of any seed; `AUC` the mean PRR over the run (trapezoid area under the curve / "
+             "interactions); `to PRR x` the median interactions to the first evaluation at or above x "
+             "(`never` if most seeds did not reach it; `reached x` counts those that did); `finished` "
+             "counts the runs that ran to their budget, the others are partial (their evaluations so far, "
+             "listed under *Still to run*); `R loss`, `V loss` (-K_r, -K_v, Eq. 9-10) and `mean v` (the "
+             "SSF weight) are the last evaluation's means over seeds; `CPU s` the training CPU time of a "
+             "run: for runs trained K at a time in one process (`batch K`), its share, the batch's time / "
+             "K. Variants marked *beyond the paper* change the method itself.", "",
              "Settings shared by every run (the preset's deviations from the paper):", ""]
     lines += [f"- {d}" for d in preset["deviations"]]
     lines += ["", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
@@ -259,7 +300,7 @@ def markdown(preset: dict, table: pd.DataFrame) -> str:
     else:
         lines.append("Not yet: phase 1 has unfinished runs, so the ablations and phase 2 are not scheduled.")
     lines += ["", "## Still to run", ""]
-    lines += [f"- `{run.out}` (phase {run.phase})" for run in missing] or ["Nothing: every planned run is finished."]
+    lines += [_still_to_run(run) for run in missing] or ["Nothing: every planned run is finished."]
     lines += ["", "Run directories per row:", ""]
     lines += [f"- {row['method']} `{row['variant']}` on {row['task']}: {row['runs']}" for _, row in table.iterrows()]
     return "\n".join(lines) + "\n"
@@ -285,8 +326,7 @@ def figure(preset: dict, out_stem: Path) -> None:
     from algos.reports import save_figure, seed_stats
 
     s = preset["study"]
-    runs = [(run, read_log(run)) for run in planned_runs(preset)]
-    runs = [(run, log) for run, log in runs if log is not None]
+    runs = logged_runs(preset)
     p1 = s["phase1"]
     panels = [(p1["task"], ("1",), "phase 1"), (p1["task"], ("ablation", "2 long", "2 wide"), "ablations, phase 2")]
     panels += [(t, ("1b",), "phase 1b") for t in s["phase1b"]["tasks"]]
@@ -302,7 +342,9 @@ def figure(preset: dict, out_stem: Path) -> None:
         for i, (algo, variant) in enumerate(keys):  # a panel's curves in distinct colours
             frame = pd.concat([log.assign(seed=r.seed) for r, log in chosen if (r.algo, r.variant) == (algo, variant)])
             stats = seed_stats(frame[frame.interactions > 0])
-            label = f"{DISPLAY_NAMES[algo]} {variant} (n={frame.seed.nunique()})"
+            partial = sum(read_log(r) is None for r, _ in chosen if (r.algo, r.variant) == (algo, variant))
+            label = f"{DISPLAY_NAMES[algo]} {variant} (n={frame.seed.nunique()}" + (
+                f", {partial} partial)" if partial else ")")
             ax.plot(stats.index, stats["mean"], color=colors(i % 10), label=label)
             ax.fill_between(stats.index, stats["min"], stats["max"], color=colors(i % 10), alpha=0.15)
         bc = [log.prr.iloc[-1] for r, log in runs if r.task == task and r.algo == "bc"]

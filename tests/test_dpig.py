@@ -278,9 +278,10 @@ def test_kill_and_resume_gives_the_same_log(experts_root, tmp_path, monkeypatch)
     _killed_at_update(monkeypatch, 230, lambda: _run(experts_root, tmp_path, "killed", algo="ours_nossf"))
     killed = tmp_path / "killed"
     assert (killed / "checkpoint.pt").exists() and not (killed / "log.csv").exists()
+    (killed / "progress.csv").rename(killed / "partial_log.csv")  # the stop's committed evaluations
     _run(experts_root, tmp_path, "killed", algo="ours_nossf")
     pd.testing.assert_frame_equal(_log(whole), _log(killed))
-    assert not (killed / "checkpoint.pt").exists()
+    assert not (killed / "checkpoint.pt").exists() and not (killed / "partial_log.csv").exists()
     mtime = (killed / "log.csv").stat().st_mtime_ns
     _run(experts_root, tmp_path, "killed", algo="ours_nossf")  # a finished run rerun does nothing
     assert (killed / "log.csv").stat().st_mtime_ns == mtime

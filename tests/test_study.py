@@ -98,6 +98,31 @@ def test_study_report_lists_every_variant_and_what_is_left(preset, tmp_path):
     assert "ours-rmsprop_tf/seed0` (phase 1)" in text and "ours-obsnorm/seed0` (phase 1)" not in text
 
 
+def test_an_unfinished_runs_partial_log_is_reported_as_partial_until_its_log_csv(preset):
+    first = study.planned_runs(preset)
+    for run in first:
+        if run.phase == "1":
+            _write_log(run, [0.0, 0.2, 0.3])
+    wide = [r for r in study.planned_runs(preset) if r.phase == "2 wide"]
+    assert len(wide) == 3
+    for run in wide:  # stopped at 10k of the phase's 200k: evaluations so far and the run's config
+        _write_log(run, [0.0, 0.5, 0.95])
+        (run.out / "log.csv").rename(run.out / study.PARTIAL_LOG)
+        (run.out / "config.yaml").write_text("dpig:\n  max_interactions: 200000\n")
+    _write_log(wide[0], [0.0, 0.5, 0.95, 0.97])  # one finished: its log.csv supersedes the partial log
+    table = study.summary(preset)
+    row = table[table.phase == "2 wide"].iloc[0]
+    assert (row["n"], row["finished"], row["interactions"]) == (3, 1, 15000)
+    assert row["final PRR"] == pytest.approx((0.97 + 0.95 + 0.95) / 3)
+    text = study.markdown(preset, table)
+    assert f"{wide[1].out}` (phase 2 wide): partial, evaluated to 10,000 of 200,000 interactions" in text
+    assert f"{wide[0].out}` (phase 2 wide)" not in text
+    assert study.ranking(preset) is not None  # a partial log never counts as a finished run
+    table.to_csv(study.ROOT / "study.csv", index=False)
+    lines = claims.study_lines(study.ROOT / "study.csv")
+    assert any(f"`{row['variant']}` (3 seeds, 2 of them partial, so far" in line for line in lines)
+
+
 def _tables(final_rows, inter_rows=(), t1_rows=()):
     final = pd.DataFrame(final_rows, columns=["task", "ds", "algo", "final_prr"])
     inter = pd.DataFrame(inter_rows, columns=["task", "ds", "algo", "to_0.9"])
