@@ -252,9 +252,9 @@ def _paper_gail_log(run: Path, note: Path, budget: int) -> tuple[pd.DataFrame, s
 def paper_gail_lines(study_csv: Path = STUDY_CSV, run: Path = PAPER_GAIL_RUN, note: Path = PAPER_GAIL_NOTE,
                      ) -> dict[str, list[str]]:
     """C2's and C3's rules on Hopper ds 4 against the GAIL the paper compared with (the paper preset's
-    settings, 50,000 pairs per iteration, seed 0), beside each Ours variant of the study whose median
-    run reached PRR 0.9 (finished variants only); Markdown list items per claim. A run stopped early bounds GAIL's
-    interactions from below only by what it ran."""
+    settings, 50,000 pairs per iteration, seed 0), beside each finished Ours variant of the study
+    whose median run reached PRR 0.9; Markdown list items per claim. A run stopped early bounds
+    GAIL's interactions from below only by what it ran."""
     from algos.reports import PAPER_TABLE1, cpu_time_kind, interactions_to, mean_time_to_expert, time_to_expert
 
     pairs, budget = gail_budget(load_preset("paper"), "hopper")

@@ -102,19 +102,20 @@ def read_partial_log(run: StudyRun) -> pd.DataFrame | None:
     return pd.read_csv(path) if path.is_file() and read_log(run) is None else None
 
 
+def _run_config(run: StudyRun) -> dict:
+    path = run.out / "config.yaml"
+    return yaml.safe_load(path.read_text()) if path.is_file() else {}
+
+
 def budget(run: StudyRun) -> int | None:
     """The interactions ``run`` trains for (its config.yaml's ``dpig.max_interactions``)."""
-    path = run.out / "config.yaml"
-    cfg = yaml.safe_load(path.read_text()) if path.is_file() else {}
-    value = (cfg.get("dpig") or {}).get("max_interactions")
+    value = (_run_config(run).get("dpig") or {}).get("max_interactions")
     return int(value) if value is not None else None
 
 
 def batch_size(run: StudyRun) -> int:
     """How many runs trained in the process of ``run`` (its config.yaml's ``batch``; 1 without one)."""
-    path = run.out / "config.yaml"
-    cfg = yaml.safe_load(path.read_text()) if path.is_file() else {}
-    return int((cfg.get("batch") or {}).get("size", 1))
+    return int((_run_config(run).get("batch") or {}).get("size", 1))
 
 
 def area_under_prr(log: pd.DataFrame) -> float:
@@ -220,7 +221,8 @@ def summary(preset: dict) -> pd.DataFrame:
             "phase": phase, "task": task, "ds": ds, "method": DISPLAY_NAMES[algo], "variant": variant,
             "what changed": variant_label(s, variant) + (
                 " [" + ", ".join(variant_changes(s, variant)) + "]" if variant_changes(s, variant) else ""),
-            "n": len(logs), "finished": finished, "interactions": int(max(log.interactions.iloc[-1] for log in logs)),
+            "n": len(logs), "finished": finished,
+            "interactions": int(max(log.interactions.iloc[-1] for log in logs)),
             "final PRR": final.mean(), "min": final.min(), "max": final.max(),
             "best PRR": float(max(log.prr.max() for log in logs)),
             "AUC": float(np.mean([area_under_prr(log) for log in logs])),
