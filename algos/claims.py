@@ -28,7 +28,8 @@ MARGIN = 0.05  # differences of final PRR smaller than this count as equal
 HOLDS, FAILS, UNTESTABLE = "holds", "does not hold", "not testable at this preset's budget"
 STUDY_CSV = Path("results") / "study" / "study.csv"
 # The GAIL the paper compared with (the paper preset: 50,000 pairs per iteration), Hopper ds 4 seed 0:
-# the finished run, or the note of a run stopped early.
+# the finished run, or the note of a run stopped before its budget: at its first evaluation with
+# PRR >= 1 (the study's stop rule: PRR 1 or the budget), or early.
 PAPER_GAIL_RUN = Path("results") / "paper" / "hopper" / "ds4" / "gail" / "seed0" / "log.csv"
 PAPER_GAIL_NOTE = Path("results") / "notes" / "hopper" / "ds4" / "gail_paper_settings" / "seed0" / "partial_log.csv"
 SOURCES = (STUDY_CSV, PAPER_GAIL_RUN, PAPER_GAIL_NOTE)  # read beside each preset's own tables
@@ -239,14 +240,18 @@ def _finished(study: pd.DataFrame) -> pd.Series:
 
 def _paper_gail_log(run: Path, note: Path, budget: int) -> tuple[pd.DataFrame, str] | None:
     """The paper-settings GAIL's log and how far it ran (with the file), from the finished run or
-    the early stop's note; ``budget``: its interactions if it ran to the end."""
+    the note of a stop before its budget; ``budget``: its interactions if it ran to the end."""
     if run.is_file():
         log = pd.read_csv(run)
         return log, f"finished at {int(log.interactions.max()):,} interactions; `{run}`"
-    if note.is_file():
-        log = pd.read_csv(note)
-        return log, f"stopped early at {int(log.interactions.max()):,} of its {budget:,} interactions; `{note}`"
-    return None
+    if not note.is_file():
+        return None
+    log = pd.read_csv(note)
+    last = int(log.interactions.max())
+    if log.prr.iloc[-1] >= 1.0 and (log.prr.iloc[:-1] < 1.0).all():
+        return log, (f"stopped at its first evaluation with PRR >= 1.0, {last:,} of its {budget:,} "
+                     f"interactions (the study's stop rule: PRR 1 or the budget); `{note}`")
+    return log, f"stopped early at {last:,} of its {budget:,} interactions; `{note}`"
 
 
 def paper_gail_lines(study_csv: Path = STUDY_CSV, run: Path = PAPER_GAIL_RUN, note: Path = PAPER_GAIL_NOTE,
