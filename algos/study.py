@@ -253,7 +253,8 @@ def _still_to_run(run: StudyRun) -> str:
     if partial is None:
         return line
     done, total = int(partial.interactions.iloc[-1]), budget(run)
-    return line + (f": partial, evaluated to {done:,} of {total:,} interactions (`{PARTIAL_LOG}`); it "
+    of = f"{total:,}" if total is not None else "its budget's"
+    return line + (f": partial, evaluated to {done:,} of {of} interactions (`{PARTIAL_LOG}`); it "
                    "continues from its checkpoint where one is kept, else from the start")
 
 
