@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 
 from algos.config import DISPLAY_NAMES, load_preset
+from algos.io import PARTIAL_LOG
 from algos.tasks import get_task
 
 REACHED = 0.9  # "PRR about 1"
@@ -31,7 +32,7 @@ STUDY_CSV = Path("results") / "study" / "study.csv"
 # the finished run, or the note of a run stopped before its budget: at its first evaluation with
 # PRR >= 1 (the study's stop rule: PRR 1 or the budget), or early.
 PAPER_GAIL_RUN = Path("results") / "paper" / "hopper" / "ds4" / "gail" / "seed0" / "log.csv"
-PAPER_GAIL_NOTE = Path("results") / "notes" / "hopper" / "ds4" / "gail_paper_settings" / "seed0" / "partial_log.csv"
+PAPER_GAIL_NOTE = Path("results") / "notes" / "hopper" / "ds4" / "gail_paper_settings" / "seed0" / PARTIAL_LOG
 SOURCES = (STUDY_CSV, PAPER_GAIL_RUN, PAPER_GAIL_NOTE)  # read beside each preset's own tables
 
 

@@ -14,7 +14,7 @@ import torch
 from torch import nn
 
 from algos.experts import rollout_returns
-from algos.io import atomic_write_text
+from algos.io import PARTIAL_LOG, atomic_write_text
 
 LOG_COLUMNS = ("interactions", "episodes", "updates", "cpu_time_s", "wall_time_s", "return_mean",
                "return_std", "prr")
@@ -220,7 +220,7 @@ class RunLog:
 
     ``progress.csv`` mirrors the rows while a run goes on; ``log.csv`` is written once, atomically, at
     the end, so a half-finished run never passes for a finished one. It supersedes the
-    ``partial_log.csv`` that an earlier stop may have left (see ``algos.study``).
+    ``partial_log.csv`` that an earlier stop may have left (``algos.io.PARTIAL_LOG``).
     """
 
     def __init__(self, run_dir: Path, extra_columns: Sequence[str], rows: list[dict] | None = None):
@@ -245,7 +245,7 @@ class RunLog:
 
     def finish(self) -> None:
         atomic_write_text(self.run_dir / "log.csv", self._csv())
-        for stale in ("progress.csv", "partial_log.csv"):
+        for stale in ("progress.csv", PARTIAL_LOG):
             (self.run_dir / stale).unlink(missing_ok=True)
 
 

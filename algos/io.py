@@ -1,10 +1,14 @@
-"""Small file helpers shared by every module: atomic writes."""
+"""Small file helpers shared by every module: atomic writes, and a run directory's file names."""
 
 from __future__ import annotations
 
 import os
 import tempfile
 from pathlib import Path
+
+# An unfinished run's evaluations so far, copied from its progress.csv when the work on it stops and
+# committed; reports show such runs as partial. The run's log.csv supersedes it when it finishes.
+PARTIAL_LOG = "partial_log.csv"
 
 
 def atomic_write_bytes(path: Path | str, data: bytes) -> None:
