@@ -44,8 +44,14 @@ from algos.datasets import Dataset
 from algos.tasks import get_task, make_env
 
 load_policy = load_deterministic_policy  # (run_dir, cfg) -> obs -> action of policy.pt
-EXTRA_COLUMNS = ("reward_loss", "screening_loss", "policy_loss", "v_mean")
-STAT_NAMES = EXTRA_COLUMNS  # the order of the values update() returns
+STAT_NAMES = ("reward_loss", "screening_loss", "policy_loss", "v_mean")  # the order of update()'s values
+AVG_COLUMNS = ("return_mean_avg", "prr_avg")  # the averaged policy's evaluation (dpig.policy_avg_decay)
+
+
+def extra_columns(d: dict) -> tuple[str, ...]:
+    """The ``log.csv`` columns of a run with ``dpig`` section ``d`` after the common ones."""
+    return (*(AVG_COLUMNS if d.get("policy_avg_decay") else ()), *STAT_NAMES)
+AVERAGED_POLICY = "policy_avg.pt"
 TRAIN_SEED_OFFSET = 10_000  # training episode e of seed k resets with seed k * 1_000_000 + offset + e
 
 
@@ -71,8 +77,9 @@ class RMSprop(torch.optim.Adam):
     the 2x1000 nets; ``tests/test_dpig.py`` checks that both give the same parameters.
 
     The kernel is called directly (``Adam.step``'s bookkeeping costs ~0.1 ms per call, three calls
-    per update). One parameter group; every parameter must have a gradient. With stacked (K, ...)
-    parameters, one call steps a net of all K members.
+    per update). One parameter group; every parameter must have a gradient. The parameters are
+    stacked, (K, ...); one call steps a net of all K members, each member's slice as a tensor of its
+    own (``_members``).
     """
 
     def __init__(self, params, lr: float, alpha: float, eps: float):
@@ -84,13 +91,26 @@ class RMSprop(torch.optim.Adam):
     @torch.no_grad()
     def step(self, closure=None):
         (group,) = self.param_groups
-        params = group["params"]
-        states = [self.state[p] for p in params]
-        # the CPU kernel reads a gradient's memory in order, whatever its strides
-        torch._fused_adam_(params, [p.grad.contiguous() for p in params], [s["exp_avg"] for s in states],
-                           [s["exp_avg_sq"] for s in states], [], [s["step"] for s in states], lr=group["lr"],
-                           beta1=0.0, beta2=group["betas"][1], weight_decay=0.0, eps=group["eps"],
-                           amsgrad=False, maximize=False)
+        params, tensors = group["params"], {"param": [], "grad": [], "exp_avg": [], "exp_avg_sq": [], "step": []}
+        for p in params:
+            state, grad = self.state[p], p.grad.contiguous()  # the kernel reads memory in order, whatever the strides
+            for name, t in (("param", p), ("grad", grad), ("exp_avg", state["exp_avg"]),
+                            ("exp_avg_sq", state["exp_avg_sq"])):
+                tensors[name] += _members(t)
+            tensors["step"] += [state["step"]] * len(p)  # held at infinity: one count serves them all
+        torch._fused_adam_(tensors["param"], tensors["grad"], tensors["exp_avg"], tensors["exp_avg_sq"], [],
+                           tensors["step"], lr=group["lr"], beta1=0.0, beta2=group["betas"][1], weight_decay=0.0,
+                           eps=group["eps"], amsgrad=False, maximize=False)
+
+
+def _members(t: torch.Tensor) -> list[torch.Tensor]:
+    """The (K, ...) tensor ``t`` as K tensors, one per member (views).
+
+    An elementwise kernel computes a tensor's last few elements, those past its last full vector,
+    with scalar code that may round differently from its vector code; given one member at a time,
+    it computes each member's elements as a single run's, whatever the batch.
+    """
+    return list(t.unbind(0))
 
 
 class TFRMSprop(torch.optim.Optimizer):
@@ -153,7 +173,7 @@ class StackedMLP(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         layers = self.layers
         for i, (weight, bias) in enumerate(layers):
-            x = torch.baddbmm(bias, x, weight.mT)
+            x = _bmm(x, weight.mT, bias)
             if i < len(layers) - 1:
                 x = F.leaky_relu(x, self.slope)
         return x
@@ -163,7 +183,7 @@ class StackedMLP(nn.Module):
         """The input (K, rows, in) and each layer's output; the last is the logit, (K, rows, 1)."""
         outputs, layers = [x], self.layers
         for i, (weight, bias) in enumerate(layers):
-            y = torch.bmm(outputs[-1], weight.mT).add_(bias)  # no bias copy, as baddbmm makes
+            y = _bmm(outputs[-1], weight.mT).add_(bias)  # no bias copy, as baddbmm makes
             outputs.append(F.leaky_relu_(y, self.slope) if i < len(layers) - 1 else y)
         return outputs
 
@@ -179,18 +199,20 @@ class StackedMLP(nn.Module):
         for i in range(len(layers) - 1, 0, -1):
             if weight_grads:
                 _write_grads(*layers[i], grad, outputs[i])
-            grad = torch.bmm(grad, layers[i][0])
+            grad = _bmm(grad, layers[i][0])
             # outputs[i] = leaky_relu(y) has the sign of y, so the slope is read off the output
             _leaky_relu_backward(grad, outputs[i], self.slope, True, grad_input=grad)
         if weight_grads:
             _write_grads(*layers[0], grad, outputs[0])
-        return None if input_cols is None else torch.bmm(grad, layers[0][0][:, :, input_cols])
+        return None if input_cols is None else _bmm(grad, layers[0][0][:, :, input_cols])
 
-    def member(self, k: int) -> nn.Sequential:
-        """Member k's perceptron as an ``mlp`` (a copy)."""
+    def member(self, k: int, params: Sequence[torch.Tensor] | None = None) -> nn.Sequential:
+        """Member k's perceptron as an ``mlp`` (a copy), with ``params`` (stacked as ``self.params``)
+        instead of its own if given."""
+        params = list(self.params) if params is None else params
         net = copy.deepcopy(self._template[0]).to(self.params[0])
-        net.load_state_dict({f"{2 * i}.{name}": p[k, 0] if name == "bias" else p[k]
-                             for i, (w, b) in enumerate(self.layers) for name, p in (("weight", w), ("bias", b))})
+        net.load_state_dict({f"{i // 2 * 2}.{'bias' if i % 2 else 'weight'}": p[k, 0] if i % 2 else p[k]
+                             for i, p in enumerate(params)})
         return net
 
     @torch.no_grad()
@@ -201,11 +223,47 @@ class StackedMLP(nn.Module):
             bias[k, 0] = state[f"{2 * i}.bias"]
 
 
+LANES = 64  # a multiple of every vector loop's width (AVX-512: 2 x 16 floats)
+
+
+def _per_member(fn, x: torch.Tensor) -> torch.Tensor:
+    """``fn(x)`` for an elementwise ``fn`` (sigmoid, softplus) of a (K, ...) tensor, member k's part
+    with the same bits whatever K.
+
+    Those kernels compute the elements past a tensor's last full vector with scalar code that rounds
+    otherwise; unless each member's part is a multiple of ``LANES`` long, it is padded to one.
+    """
+    block = x[0].numel()
+    if block % LANES == 0:
+        return fn(x)
+    padded = F.pad(x.reshape(len(x), block), (0, LANES - block % LANES))
+    return fn(padded)[:, :block].reshape(x.shape)
+
+
+def _bmm(a: torch.Tensor, b: torch.Tensor, bias: torch.Tensor | None = None,
+         out: torch.Tensor | None = None) -> torch.Tensor:
+    """``torch.bmm(a, b)`` (``+ bias`` as ``torch.baddbmm``; into ``out`` if given) whose member k has
+    the same bits whatever the number of members K.
+
+    On the CPU a batch of one matrix-vector product, (1, rows, in) x (1, in, 1) or (1, 1, rows) x
+    (1, rows, in), takes another kernel than K >= 2 do (max difference 2e-5 on R's and V's last
+    layer), so a run trained alone would drift from the same run trained in a batch; such a batch of
+    one is computed as a batch of two copies.
+    """
+    if a.shape[0] == 1 and 1 in (a.shape[1], b.shape[2]):
+        a, b = a.expand(2, -1, -1), b.expand(2, -1, -1)
+        y = (torch.bmm(a, b) if bias is None else torch.baddbmm(bias.expand(2, -1, -1), a, b))[:1]
+        return y if out is None else out.copy_(y)
+    if bias is not None:
+        return torch.baddbmm(bias, a, b, out=out)
+    return torch.bmm(a, b, out=out)
+
+
 def _write_grads(weight: nn.Parameter, bias: nn.Parameter, grad_out: torch.Tensor, x: torch.Tensor) -> None:
     for p in (weight, bias):
         if p.grad is None:  # first use, or after a change of the batch (which drops .grad)
             p.grad = torch.empty_like(p)
-    torch.bmm(grad_out.mT, x, out=weight.grad)
+    _bmm(grad_out.mT, x, out=weight.grad)
     torch.sum(grad_out, 1, keepdim=True, out=bias.grad)
 
 
@@ -224,10 +282,10 @@ class StackedPolicy(BoundedPolicy):
     def forward(self, states: torch.Tensor) -> torch.Tensor:
         return self.squash(self.net(states))
 
-    def member(self, k: int) -> DeterministicPolicy:
-        """Member k's policy as a ``DeterministicPolicy`` (a copy)."""
+    def member(self, k: int, params: Sequence[torch.Tensor] | None = None) -> DeterministicPolicy:
+        """Member k's policy as a ``DeterministicPolicy`` (a copy), with ``params`` if given."""
         policy = copy.deepcopy(self._template[0]).to(self.act_scale)
-        policy.net = self.net.member(k)
+        policy.net = self.net.member(k, params)
         return policy
 
     def load_member(self, k: int, state: dict) -> None:
@@ -301,6 +359,9 @@ class DPIG:
             self.expert_states = torch.stack([norm(raw) for norm in self.normalizers])
         self.expert_actions = torch.as_tensor(expert_actions, device=device)
         self.buffer = ReplayBuffer(len(self.members), capacity, spec.obs_dim, spec.act_dim, device)
+        # beyond the paper: an exponential moving average of the policy's weights, evaluated, never acted on
+        self.avg_decay = cfg.get("policy_avg_decay")
+        self.policy_avg = [torch.zeros_like(p) for p in self.policy.parameters()] if self.avg_decay else []
         self.generators = []
         for m in self.members:
             self.generators.append(torch.Generator(device=device))
@@ -332,6 +393,7 @@ class DPIG:
                         if t.shape == p.shape:
                             state[name] = t[members]
                     p.data, p.grad = p.data[members], None
+            self.policy_avg = [a[members] for a in self.policy_avg]
         self.buffer.keep(members)
         self.expert_states = self.expert_states[members]
         for name in ("members", "normalizers", "generators"):
@@ -348,6 +410,22 @@ class DPIG:
     def acting_policy(self, k: int) -> nn.Module:
         """Member k's raw observation -> action: its normaliser followed by its policy (what is saved)."""
         return nn.Sequential(self.normalizers[k], self.policy.member(k))
+
+    @torch.no_grad()
+    def averaged_policy(self, k: int, updates: int) -> nn.Module:
+        """Member k's averaged policy after ``updates`` updates, acting as ``acting_policy``: the
+        moving average of its weights, divided by 1 - decay^updates (the sum of the weights of the
+        updates so far) so that it does not lean on the zeros it starts from."""
+        if updates == 0:
+            return self.acting_policy(k)
+        correction = 1.0 - self.avg_decay ** updates
+        return nn.Sequential(self.normalizers[k], self.policy.member(k, [a / correction for a in self.policy_avg]))
+
+    @torch.no_grad()
+    def _average_policy(self) -> None:
+        """avg <- decay avg + (1 - decay) theta, in operations that round alike in any lane."""
+        for avg, p in zip(self.policy_avg, self.policy.parameters()):
+            avg.mul_(self.avg_decay).add_(p * (1.0 - self.avg_decay))
 
     # Algorithm 1, lines 11, 12 and 16: every member's draws, from its own generator ----------------
     def draw(self, n: int) -> dict[str, torch.Tensor]:
@@ -386,7 +464,7 @@ class DPIG:
         ones = torch.ones(states.shape[:2], device=self.device)
         if not self.use_ssf.any():
             return ones
-        neg_log_v = F.softplus(-self.screening_net.logit_forward(states)[-1].squeeze(-1))  # -log sigmoid
+        neg_log_v = _per_member(F.softplus, -self.screening_net.logit_forward(states)[-1].squeeze(-1))  # -log sigmoid
         return torch.where(self.use_ssf[:, None], 1.0 / (neg_log_v + self.cfg["ssf_eps"]), ones)
 
     def update(self) -> torch.Tensor:
@@ -416,6 +494,8 @@ class DPIG:
         self.policy_opt.zero_grad(set_to_none=True)
         action.backward(grad_action)  # the chain rule of line 18 into the policy's parameters
         self.policy_opt.step()
+        if self.avg_decay:
+            self._average_policy()
         return torch.stack([reward_loss, screening_loss, policy_loss, v.mean(1)], 1)
 
     def _add_grad_penalty(self, x_e: torch.Tensor, x_b: torch.Tensor, u: torch.Tensor) -> None:
@@ -437,8 +517,8 @@ class DPIG:
         n, sign = x.shape[1] // 2, self.label_sign
         outputs = net.logit_forward(x)
         signed_logit = sign * outputs[-1]
-        net.logit_backward(torch.sigmoid(signed_logit).mul_(sign).div_(n), outputs)
-        return F.softplus(signed_logit).sum((1, 2)) / n
+        net.logit_backward(_per_member(torch.sigmoid, signed_logit).mul_(sign).div_(n), outputs)
+        return _per_member(F.softplus, signed_logit).sum((1, 2)) / n
 
     @torch.no_grad()
     def _policy_loss_grad(self, s_k: torch.Tensor, action: torch.Tensor,
@@ -449,8 +529,8 @@ class DPIG:
         """
         outputs = self.reward_net.logit_forward(torch.cat([s_k, action], 2))
         logit = outputs[-1].squeeze(-1)
-        loss = (v * F.softplus(-logit)).mean(1)  # -log sigmoid(z) = softplus(-z)
-        grad_logit = torch.sigmoid(-logit).mul_(v).div_(-v.shape[1])  # d loss / dz
+        loss = (v * _per_member(F.softplus, -logit)).mean(1)  # -log sigmoid(z) = softplus(-z)
+        grad_logit = _per_member(torch.sigmoid, -logit).mul_(v).div_(-v.shape[1])  # d loss / dz
         return loss, self.reward_net.logit_backward(grad_logit[..., None], outputs, weight_grads=False,
                                                     input_cols=slice(s_k.shape[2], None))
 
@@ -461,11 +541,14 @@ class DPIG:
                 "policy_opt": _optimizer_member(self.policy_opt, k),
                 "reward_opt": _optimizer_member(self.reward_opt, k),
                 "screening_opt": _optimizer_member(self.screening_opt, k),
-                "buffer": self.buffer.member_state_dict(k)}
+                "buffer": self.buffer.member_state_dict(k), "policy_avg": [a[k].clone() for a in self.policy_avg]}
 
+    @torch.no_grad()
     def load_member_state_dict(self, k: int, state: dict) -> None:
         for name in ("policy", "reward_net", "screening_net", "buffer"):
             getattr(self, name).load_member(k, state[name])
+        for avg, saved in zip(self.policy_avg, state["policy_avg"], strict=True):
+            avg[k] = saved
         for name in ("policy_opt", "reward_opt", "screening_opt"):
             _load_optimizer_member(getattr(self, name), k, state[name])
 
@@ -555,13 +638,13 @@ def train_batch(cfgs: Sequence[dict], run_dirs: Sequence[Path], dataset: Dataset
             for cfg, out in zip(cfgs, run_dirs)]
     stats_sum = torch.zeros(len(runs), len(STAT_NAMES), device=device)
     for k, r in enumerate(runs):
-        r.log = RunLog(r.run_dir, EXTRA_COLUMNS)
+        r.log = RunLog(r.run_dir, extra_columns(d))
         if r.ckpt_path.exists():
             ckpt = torch.load(r.ckpt_path, weights_only=False)
             agent.load_member_state_dict(k, ckpt["agent"])
             set_rng_state(ckpt["rng"], r.np_rng, agent.generators[k])
             r.counters, stats_sum[k], r.stats_n = ckpt["counters"], ckpt["stats_sum"].to(device), ckpt["stats_n"]
-            r.log = RunLog(r.run_dir, EXTRA_COLUMNS, ckpt["rows"])
+            r.log = RunLog(r.run_dir, extra_columns(d), ckpt["rows"])
             r.cpu_s, r.wall_s = ckpt["clock"]
             print(f"[{r.tag}] resuming at {r.counters['interactions']} interactions")
         r.last_log = {"updates": r.counters["updates"], "wall": r.wall_s}
@@ -574,6 +657,10 @@ def train_batch(cfgs: Sequence[dict], run_dirs: Sequence[Path], dataset: Dataset
         row = {**r.counters, "cpu_time_s": round(r.cpu_s, 3), "wall_time_s": round(r.wall_s, 3),
                "return_mean": float(np.mean(returns)), "return_std": float(np.std(returns)),
                "prr": prr(float(np.mean(returns)), performance), **dict(zip(STAT_NAMES, means))}
+        if agent.avg_decay:  # the same episodes as the policy's
+            returns = evaluate(task, agent.averaged_policy(k, r.counters["updates"]), r.cfg["eval_episodes"],
+                               r.cfg["eval_seed"], device)
+            row.update(return_mean_avg=float(np.mean(returns)), prr_avg=prr(float(np.mean(returns)), performance))
         rate = (r.counters["updates"] - r.last_log["updates"]) / max(r.wall_s - r.last_log["wall"], 1e-9)
         r.last_log = {"updates": r.counters["updates"], "wall": r.wall_s}
         r.log.append(row, r.tag, rate)
@@ -591,6 +678,9 @@ def train_batch(cfgs: Sequence[dict], run_dirs: Sequence[Path], dataset: Dataset
             log_row(k, r)
         save_deterministic_policy(r.run_dir / "policy.pt", agent.acting_policy(k), d["policy_hidden"],
                                   d["leaky_slope"])
+        if agent.avg_decay:
+            save_deterministic_policy(r.run_dir / AVERAGED_POLICY, agent.averaged_policy(k, r.counters["updates"]),
+                                      d["policy_hidden"], d["leaky_slope"])
         r.log.finish()
         r.ckpt_path.unlink(missing_ok=True)
 

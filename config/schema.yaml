@@ -107,6 +107,12 @@ properties:
       episodes: {$ref: "#/definitions/posint", description: "M, the paper's number of training episodes"}
       max_interactions: {oneOf: [{type: "null"}, {$ref: "#/definitions/posint"}], description: "stop early at this many interactions"}
       checkpoint_every: {$ref: "#/definitions/posint"}
+      policy_avg_decay:
+        oneOf: [{type: "null"}, {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}]
+        description: >-
+          beyond the paper: decay per update of an exponential moving average of the policy's weights
+          (bias-corrected), evaluated beside the policy on the same episodes (log.csv: return_mean_avg,
+          prr_avg; policy_avg.pt) and never acted on; null or absent: none
       task_overrides:
         type: object
         description: per-task values of the keys above

@@ -219,10 +219,10 @@ def _log(path):
 
 def test_run_directory_and_log_columns(experts_root, tmp_path):
     out = _run(experts_root, tmp_path, "a")
-    assert {p.name for p in out.iterdir()} == {"config.yaml", "log.csv", "policy.pt"}
+    assert {p.name for p in out.iterdir()} == {"config.yaml", "log.csv", "policy.pt", "policy_avg.pt"}
     log = pd.read_csv(out / "log.csv")
-    assert list(log.columns[:8]) == ["interactions", "episodes", "updates", "cpu_time_s", "wall_time_s",
-                                     "return_mean", "return_std", "prr"]
+    assert list(log.columns[:10]) == ["interactions", "episodes", "updates", "cpu_time_s", "wall_time_s",
+                                      "return_mean", "return_std", "prr", "return_mean_avg", "prr_avg"]
     assert {"reward_loss", "screening_loss", "policy_loss", "v_mean"} <= set(log.columns)
     assert log["interactions"].tolist() == [0, 100, 200, 300]
     assert (log["updates"] == log["interactions"]).all()
@@ -317,7 +317,7 @@ def test_missing_inputs_and_changed_config_are_clear_errors(experts_root, tmp_pa
 
 def test_run_config_records_the_variant(experts_root):
     cfg = run_config("smoke", "ours_int", "reacher", 4, 0)
-    assert cfg["algo"] == "ours_int" and cfg["dpig"]["obs_norm"] == "none"
+    assert cfg["algo"] == "ours_int" and cfg["dpig"]["obs_norm"] == "expert"
 
 
 @pytest.mark.parametrize("members", [[Member("ours", 0, "none")], [Member("ours_nossf", 0, "none")],
@@ -406,29 +406,29 @@ def _counters(path):
     return pd.read_csv(path / "log.csv")[["interactions", "episodes", "updates"]]
 
 
-def test_a_batch_run_equals_the_single_runs(experts_root, tmp_path):
-    """``run --algo a,b --seed 0,1,2`` trains every (algo, seed) as one batch: each member's log.csv
-    has a single run's counters exactly and its other columns to float rounding, its policy.pt is the
-    single run's (parameters within 1e-5), and its config.yaml records the batch."""
+def test_a_members_run_does_not_depend_on_its_batch(experts_root, tmp_path):
+    """A run trained alone, in a batch of 3 and in a batch of 9 (``run --algo a,b,c --seed 0,1,2``)
+    writes the same log.csv, timing aside, and the same policy.pt and policy_avg.pt, bit for bit, for
+    each Ours-family method: what a rerun of one missing member of a cell computes."""
     from algos.cli import main
 
-    members = [(a, s) for a in ("ours", "ours_int") for s in (0, 1)]
-    assert main(["run", "--algo", "ours,ours_int", "--seed", "0,1", "--task", "reacher", "--ds", "4",
-                 "--preset", "smoke", "--out", str(tmp_path / "batch"), "--experts", str(experts_root),
-                 "--set", "dpig.max_interactions=300", "--set", "common.eval_every=100"]) == 0
-    for algo, seed in members:
-        batched = tmp_path / "batch" / algo / f"seed{seed}"
-        single = _run(experts_root, tmp_path, f"{algo}{seed}", algo=algo, seed=seed,
-                      extra=["dpig.checkpoint_every=10000"])
-        pd.testing.assert_frame_equal(_counters(batched), _counters(single))
-        pd.testing.assert_frame_equal(_log(batched), _log(single), check_exact=False, rtol=1e-4, atol=1e-4)
-        a, b = (torch.load(d / "policy.pt", weights_only=False)["policy"] for d in (batched, single))
-        for key in a:
-            torch.testing.assert_close(a[key], b[key], rtol=0, atol=1e-5)
-        cfg = yaml.safe_load((batched / "config.yaml").read_text())
-        assert cfg["batch"] == {"size": 4, "members": ["ours seed0", "ours seed1", "ours_int seed0", "ours_int seed1"]}
-        assert yaml.safe_load((single / "config.yaml").read_text())["batch"]["size"] == 1
-    logs = [_log(tmp_path / "batch" / a / f"seed{s}") for a, s in members]
+    everyone = [(a, s) for a in ("ours", "ours_nossf", "ours_int") for s in (0, 1, 2)]
+    common = ["--task", "reacher", "--ds", "4", "--preset", "smoke", "--experts", str(experts_root),
+              "--set", "dpig.max_interactions=300", "--set", "common.eval_every=100"]
+    assert main(["run", "--algo", "ours,ours_nossf,ours_int", "--seed", "0,1,2", "--out", str(tmp_path / "nine"),
+                 *common]) == 0
+    _run_batch(experts_root, tmp_path, "three", extra=["dpig.checkpoint_every=10000"])
+    for algo, seed in BATCH:
+        alone = _run(experts_root, tmp_path, f"{algo}{seed}", algo=algo, seed=seed, extra=["dpig.checkpoint_every=10000"])
+        for batch in (tmp_path / "three" / algo / f"seed{seed}", tmp_path / "nine" / algo / f"seed{seed}"):
+            pd.testing.assert_frame_equal(_log(batch), _log(alone), check_exact=True)
+            for name in ("policy.pt", "policy_avg.pt"):
+                a, b = (torch.load(d / name, weights_only=False)["policy"] for d in (batch, alone))
+                assert all(torch.equal(a[key], b[key]) for key in a), f"{batch / name}"
+        cfg = yaml.safe_load((tmp_path / "nine" / algo / f"seed{seed}" / "config.yaml").read_text())
+        assert cfg["batch"] == {"size": 9, "members": [f"{a} seed{s}" for a, s in everyone]}
+        assert yaml.safe_load((alone / "config.yaml").read_text())["batch"]["size"] == 1
+    logs = [_log(tmp_path / "nine" / a / f"seed{s}") for a, s in everyone]
     assert not logs[0]["return_mean"].equals(logs[1]["return_mean"])  # the members are different runs
 
 
@@ -522,8 +522,8 @@ def test_a_batch_of_runs_that_differ_in_other_settings_is_refused(experts_root, 
         run_batch([("ours", 0), ("ours", 0)], "reacher", 4, "smoke", experts_root=experts_root)
     outs = run_batch([("ours", 0), ("ours", 1)], "reacher", 4, "smoke", [tmp_path / "n0", tmp_path / "n1"],
                      overrides=["dpig.max_interactions=100"], experts_root=experts_root,
-                     member_overrides=[[], ["dpig.obs_norm=expert"]])  # obs_norm may differ
-    assert [yaml.safe_load((d / "config.yaml").read_text())["dpig"]["obs_norm"] for d in outs] == ["none", "expert"]
+                     member_overrides=[[], ["dpig.obs_norm=none"]])  # obs_norm may differ
+    assert [yaml.safe_load((d / "config.yaml").read_text())["dpig"]["obs_norm"] for d in outs] == ["expert", "none"]
     assert all((d / "log.csv").exists() for d in outs)
 
 

@@ -1,6 +1,8 @@
 name: laptop
 description: Reacher and Hopper, ds 4 and 25, 3 seeds, on a 2-core laptop with the shipped experts.
 deviations:
+  - "inputs standardised by the expert data's mean and std (obs_norm: expert) for Ours, its ablations and BC: the paper does not say how inputs are scaled; the study (results/study/study.md) measured that it decides the result; GAIL's own pipeline (Ho & Ermon) standardises by the expert data"
+  - "beyond the paper: an averaged policy (moving average of the policy's weights, decay 0.9999 per update) evaluated beside each Ours-family evaluation (return_mean_avg, prr_avg); the figures draw the paper's policy"
   - "Gymnasium -v5 tasks instead of Gym -v1 (observation sizes differ for Reacher)"
   - "leaky ReLU slope 0.01 (not given in the paper); biases initialised to zero, weights Xavier uniform"
   - "PyTorch RMSProp (mean square starts at 0, eps outside the root) instead of TensorFlow's"
@@ -36,11 +38,12 @@ dpig:
   buffer_size: 500000
   ssf_eps: 1.0e-2
   action_noise: 0.0
-  obs_norm: none
+  obs_norm: expert
   reward_grad_penalty: 0.0
   episodes: 2000
   max_interactions: 20000
   checkpoint_every: 10000
+  policy_avg_decay: 0.9999
   task_overrides:
     hopper: {max_interactions: 30000}
 bc:
@@ -52,7 +55,7 @@ bc:
   max_epochs: 300
   patience: 20
   eval_every_epochs: 10
-  obs_norm: none
+  obs_norm: expert
 gail:
   policy_hidden: [100, 100]
   disc_hidden: [100, 100]

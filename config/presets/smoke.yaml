@@ -1,6 +1,8 @@
 name: smoke
 description: Every rule of the DAG with tiny budgets and its own tiny experts; for CI.
 deviations:
+  - "inputs standardised by the expert data's mean and std (obs_norm: expert) for Ours, its ablations and BC: the paper does not say how inputs are scaled; the study (results/study/study.md) measured that it decides the result; GAIL's own pipeline (Ho & Ermon) standardises by the expert data"
+  - "beyond the paper: an averaged policy (moving average of the policy's weights, decay 0.9999 per update) evaluated beside each Ours-family evaluation (return_mean_avg, prr_avg); the figures draw the paper's policy"
   - "tiny experts (a few thousand TRPO steps), not experts"
   - "reward and screening nets 2x32, policy 2x16; a few hundred interactions"
   - "DAC (beyond the paper): nets 2x16, 300 interactions"
@@ -36,11 +38,12 @@ dpig:
   buffer_size: 500000
   ssf_eps: 1.0e-2
   action_noise: 0.0
-  obs_norm: none
+  obs_norm: expert
   reward_grad_penalty: 0.0
   episodes: 2000
   max_interactions: 300
   checkpoint_every: 100
+  policy_avg_decay: 0.9999
 bc:
   policy_hidden: [100, 100]
   leaky_slope: 0.01
@@ -50,7 +53,7 @@ bc:
   max_epochs: 6
   patience: 3
   eval_every_epochs: 2
-  obs_norm: none
+  obs_norm: expert
 gail:
   policy_hidden: [100, 100]
   disc_hidden: [100, 100]
