@@ -15,6 +15,7 @@ seed) where that run or its early stop's note exists.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -50,6 +51,15 @@ def gail_budget(preset: dict, task: str) -> tuple[int, int]:
     return g["steps_per_iter"], g["steps_per_iter"] * g["iterations"]
 
 
+class Finding(NamedTuple):
+    """A claim's verdict on one cell, and the numbers it rests on (``text`` ends with the verdict)."""
+
+    task: str
+    ds: int
+    verdict: str
+    text: str
+
+
 def _final(final: pd.DataFrame, task: str, ds: int, algo: str) -> float | None:
     row = final[(final.task == task) & (final.ds == ds) & (final.algo == algo)]
     return float(row.final_prr.iloc[0]) if not row.empty else None
@@ -73,17 +83,18 @@ def _cells(final: pd.DataFrame) -> list[tuple[str, int]]:
 
 
 def claim_c1(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
-    lines, verdicts = [], []
+    lines = []
     for task, ds in _cells(final):
         prr = _final(final, task, ds, "ours")
         if prr is None:
             continue
         budget, paper = ours_budget(preset, task)
         v = HOLDS if prr >= REACHED else (UNTESTABLE if budget < paper else FAILS)
-        verdicts.append(v)
-        lines.append(f"{task} ds {ds}: final PRR {prr:.2f} after {budget:,} interactions (paper: up to "
-                     f"{paper:,}): {v}")
-    return _overall(verdicts), lines
+        averaged = _final(final, task, ds, "ours_avg")
+        also = "" if averaged is None else f"; its averaged policy (beyond the paper) {averaged:.2f}"
+        lines.append(Finding(task, ds, v, f"{task} ds {ds}: final PRR {prr:.2f}{also}, after {budget:,} "
+                                          f"interactions (paper: up to {paper:,}): {v}"))
+    return _overall([f.verdict for f in lines]), lines
 
 
 def _c2_verdict(ours: float, gail: float, gail_total: int, ours_short: str) -> tuple[str, str]:
@@ -98,7 +109,7 @@ def _c2_verdict(ours: float, gail: float, gail_total: int, ours_short: str) -> t
 
 
 def claim_c2(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
-    lines, verdicts = [], []
+    lines = []
     for task, ds in _cells(final):
         ours, gail = _to(inter, task, ds, "ours", REACHED), _to(inter, task, ds, "gail", REACHED)
         if ours is None or gail is None:
@@ -106,10 +117,12 @@ def claim_c2(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
         pairs, gail_total = gail_budget(preset, task)
         budget, paper = ours_budget(preset, task)
         v, what = _c2_verdict(ours, gail, gail_total, UNTESTABLE if budget < paper else FAILS)
-        verdicts.append(v)
-        lines.append(f"{task} ds {ds} (GAIL {pairs:,} pairs per iteration): interactions to PRR {REACHED}: "
-                     f"Ours {_n(ours)}, GAIL {_n(gail)}; {what}: {v}")
-    return _overall(verdicts), lines
+        averaged = _to(inter, task, ds, "ours_avg", REACHED)
+        also = "" if averaged is None else f" (its averaged policy, beyond the paper: {_n(averaged)})"
+        lines.append(Finding(task, ds, v, f"{task} ds {ds} (GAIL {pairs:,} pairs per iteration, Ours' budget "
+                                          f"{budget:,}): interactions to PRR {REACHED}: Ours {_n(ours)}{also}, "
+                                          f"GAIL {_n(gail)}; {what}: {v}"))
+    return _overall([f.verdict for f in lines]), lines
 
 
 def _c3_verdict(ratio: float, criterion_gail: str, criterion_ours: str) -> str:
@@ -118,16 +131,16 @@ def _c3_verdict(ratio: float, criterion_gail: str, criterion_ours: str) -> str:
 
 
 def claim_c3(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
-    lines, verdicts = [], []
+    lines = []
     for row in t1.itertuples(index=False):
         v = _c3_verdict(row.ratio, row.criterion_gail, row.criterion_ours)
-        verdicts.append(v)
         pairs, _ = gail_budget(preset, row.task)
         kind = getattr(row, "ours_time_kind", "single runs")
-        lines.append(f"{row.task} ds {row.ds} (GAIL {pairs:,} pairs per iteration; Ours' CPU time: {kind}): "
-                     f"ratio {row.ratio:.2f} (paper {row.paper_ratio:.2f}), criteria GAIL "
-                     f"{row.criterion_gail} / Ours {row.criterion_ours}: {v}")
-    return _overall(verdicts), lines
+        lines.append(Finding(row.task, row.ds, v, f"{row.task} ds {row.ds} (GAIL {pairs:,} pairs per iteration; "
+                                                  f"Ours' CPU time: {kind}): ratio {row.ratio:.2f} (paper "
+                                                  f"{row.paper_ratio:.2f}), criteria GAIL {row.criterion_gail} / "
+                                                  f"Ours {row.criterion_ours}: {v}"))
+    return _overall([f.verdict for f in lines]), lines
 
 
 def _compare(preset, final, task, ds, better: str, worse: str) -> tuple[str, str]:
@@ -151,23 +164,22 @@ def claim_c4(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
 
 
 def claim_c5(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
-    return _pairwise(preset, final, [("ours", "bc"), ("ours", "ours_int")])
+    return _pairwise(preset, final, [("ours", "bc"), ("ours", "bc_stochastic"), ("ours", "ours_int")])
 
 
 def _pairwise(preset, final, pairs) -> tuple[str, list[str]]:
-    lines, verdicts = [], []
+    lines = []
     for task, ds in _cells(final):
         for better, worse in pairs:
             v, numbers = _compare(preset, final, task, ds, better, worse)
             if v:
-                verdicts.append(v)
-                lines.append(f"{task} ds {ds}: final PRR {numbers}: {v}")
-    return _overall(verdicts), lines
+                lines.append(Finding(task, ds, v, f"{task} ds {ds}: final PRR {numbers}: {v}"))
+    return _overall([f.verdict for f in lines]), lines
 
 
 def claim_c6(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
     """Mean PRR over the interactions both methods ran (the area under each mean curve)."""
-    lines, verdicts = [], []
+    lines = []
     hopper = runs[(runs.task == "hopper") & runs.algo.isin(["ours", "mgail"])]
     for ds, cell in hopper.groupby("ds"):
         curves = {a: cell[cell.algo == a].groupby("interactions").prr.mean() for a in ("ours", "mgail")}
@@ -178,10 +190,9 @@ def claim_c6(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
         area = {a: float(np.interp(grid, c.index, c.values).mean()) for a, c in curves.items()}
         best = max(float(c[c.index <= end].max()) for c in curves.values())
         v = UNTESTABLE if best < MEANINGFUL else (HOLDS if area["ours"] > area["mgail"] + MARGIN else FAILS)
-        verdicts.append(v)
-        lines.append(f"hopper ds {ds}: mean PRR over the first {end:,.0f} interactions: Ours {area['ours']:.2f}, "
-                     f"MGAIL {area['mgail']:.2f}: {v}")
-    return _overall(verdicts), lines
+        lines.append(Finding("hopper", ds, v, f"hopper ds {ds}: mean PRR over the first {end:,.0f} interactions: "
+                                              f"Ours {area['ours']:.2f}, MGAIL {area['mgail']:.2f}: {v}"))
+    return _overall([f.verdict for f in lines]), lines
 
 
 def _n(x: float) -> str:
@@ -291,6 +302,32 @@ def paper_gail_lines(study_csv: Path = STUDY_CSV, run: Path = PAPER_GAIL_RUN, no
     return {"C2": c2, "C3": c3}
 
 
+SHORT = {HOLDS: "holds", FAILS: "does not hold", UNTESTABLE: "not testable"}
+
+
+def verdict_table(preset: dict, findings: dict[str, list[Finding]]) -> list[str]:
+    """Markdown lines: one row per cell that any claim decided, Ours' budget beside the paper's, and
+    each claim's verdict there (several findings in one cell, as C5's two comparisons, combine as the
+    overall verdict does); "-" where the claim has no finding in the cell."""
+    cells = list(dict.fromkeys((f.task, f.ds) for key in findings for f in findings[key]))
+    order = {task: i for i, task in enumerate(preset["tasks"])}
+    cells.sort(key=lambda cell: (order.get(cell[0], len(order)), cell[1]))
+    if not cells:
+        return []
+    keys = list(findings)
+    lines = ["Per cell (the details and the numbers follow, claim by claim):", "",
+             "| task | ds | Ours' interactions (paper's M episodes) | " + " | ".join(keys) + " |",
+             "|" + "---|" * (3 + len(keys))]
+    for task, ds in cells:
+        budget, paper = ours_budget(preset, task)
+        verdicts = []
+        for key in keys:
+            here = [f.verdict for f in findings[key] if (f.task, f.ds) == (task, ds)]
+            verdicts.append(SHORT[_overall(here)] if here else "-")
+        lines.append(f"| {task} | {ds} | {budget:,} ({paper:,}) | " + " | ".join(verdicts) + " |")
+    return [*lines, ""]
+
+
 def claims_markdown(preset: dict, tables_dir: Path, runs: pd.DataFrame) -> str:
     """The *Claims* section for the tasks ``preset`` ran."""
     tables = {name: pd.read_csv(Path(tables_dir) / f"{name}.csv") for name in ("final", "interactions", "table1")}
@@ -299,10 +336,13 @@ def claims_markdown(preset: dict, tables_dir: Path, runs: pd.DataFrame) -> str:
            f"or *{UNTESTABLE}* (a run that stopped long before the paper's budget cannot refute a claim "
            "about where training ends; a comparison of two methods that both stayed below PRR "
            f"{MEANINGFUL} says nothing about either).", ""]
-    for key, claim, rule, decide in CLAIMS:
-        verdict, lines = decide(preset, tables["final"], tables["interactions"], tables["table1"], runs)
+    decided = {key: decide(preset, tables["final"], tables["interactions"], tables["table1"], runs)
+               for key, _, _, decide in CLAIMS}
+    out += verdict_table(preset, {key: findings for key, (_, findings) in decided.items()})
+    for key, claim, rule, _ in CLAIMS:
+        verdict, lines = decided[key]
         out += [f"### {key}: {claim}", f"Rule: {rule}.", "", f"**Verdict: {verdict}.**", ""]
-        out += [f"- {line}" for line in lines] or ["- no cell of this preset has the runs this claim needs"]
+        out += [f"- {line.text}" for line in lines] or ["- no cell of this preset has the runs this claim needs"]
         if key in ("C1", "C5") and "hopper" in set(tables["final"].task):
             out += study_lines()
         if key in ("C2", "C3") and "hopper" in set(tables["final"].task):

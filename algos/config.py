@@ -100,6 +100,8 @@ def run_config(preset_name: str, algo: str, task: str, ds: int, seed: int,
     for name in dict.fromkeys(SECTION.values()):  # per-task values first, the command line after them
         if name in preset:
             preset[name].update(preset[name].pop("task_overrides", {}).get(task, {}))
+    if METHODS[algo].demos:  # a method that always reads one dataset (before the command line's changes)
+        preset["common"]["demos"] = METHODS[algo].demos
     for item in overrides:
         key, sep, raw = item.partition("=")
         if not sep:

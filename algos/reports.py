@@ -16,7 +16,7 @@ import yaml
 from algos.claims import claims_markdown
 from algos.config import BEYOND_PAPER, DISPLAY_NAMES, load_preset
 from algos.experts import read_performance
-from algos.io import atomic_write_text
+from algos.io import PARTIAL_LOG, atomic_write_text
 from algos.methods import METHODS
 from algos.run import run_dir
 from algos.tasks import TASKS, get_task
@@ -30,9 +30,29 @@ PAPER_TABLE1 = {
 COLORS = {name: m.color for name, m in METHODS.items()}
 
 
+AVERAGED = "_avg"  # the rows of an Ours-family method's averaged policy: "<algo>_avg" (``with_averaged``)
+
+
 def method_label(algo: str) -> str:
     """The method's display name; one the paper does not compare with says so."""
+    if algo.endswith(AVERAGED):
+        return f"{DISPLAY_NAMES[algo.removesuffix(AVERAGED)]}, averaged policy (beyond the paper)"
     return f"{DISPLAY_NAMES[algo]} (beyond the paper)" if algo in BEYOND_PAPER else DISPLAY_NAMES[algo]
+
+
+def with_averaged(runs: pd.DataFrame) -> pd.DataFrame:
+    """``runs`` (``load_runs``' frame) and, right after each Ours-family method's rows, its averaged
+    policy's (``dpig.policy_avg_decay``) as the rows of a method "<algo>_avg" whose PRR and return are
+    the averaged policy's (``prr_avg``, ``return_mean_avg``); runs without an averaged policy add none."""
+    if "prr_avg" not in runs or runs.prr_avg.isna().all():
+        return runs
+    avg = runs[runs.prr_avg.notna()]
+    avg = avg.assign(algo=avg.algo + AVERAGED, prr=avg.prr_avg, return_mean=avg.return_mean_avg)
+    both = pd.concat([runs.assign(_part=0), avg.assign(_part=1)], ignore_index=True)
+    order = {key: i for i, key in enumerate(dict.fromkeys(zip(runs.task, runs.ds, runs.algo)))}
+    key = [order[(t, d, a.removesuffix(AVERAGED))] for t, d, a in zip(both.task, both.ds, both.algo)]
+    return (both.assign(_cell=key).sort_values(["_cell", "_part"], kind="stable")
+            .drop(columns=["_cell", "_part"]).reset_index(drop=True))
 
 
 def load_runs(preset: str, algos: list[str] | None = None, tasks: list[str] | None = None) -> pd.DataFrame:
@@ -300,8 +320,9 @@ def update_readme(readme: Path | str = "README.md", experts_root: Path | str = "
 
 
 def final_table(preset: str) -> pd.DataFrame:
-    """Final PRR per task, ds and method: mean, min and max over seeds, and the interactions used."""
-    runs = load_runs(preset)
+    """Final PRR per task, ds and method (an averaged policy as a method of its own): mean, min and
+    max over seeds, and the interactions used."""
+    runs = with_averaged(load_runs(preset))
     if runs.empty:
         return pd.DataFrame(columns=["task", "ds", "algo", "n", "final_prr", "min", "max", "interactions"])
     last = runs.groupby(["task", "ds", "algo", "seed"], sort=False).tail(1)
@@ -313,7 +334,7 @@ def final_table(preset: str) -> pd.DataFrame:
 
 def _label_beyond_paper(table: pd.DataFrame) -> pd.DataFrame:
     """A ``method`` column after ``algo`` where a method beyond the paper has rows (else unchanged)."""
-    if not set(BEYOND_PAPER) & set(table.algo):
+    if not (set(BEYOND_PAPER) & set(table.algo) or table.algo.str.endswith(AVERAGED).any()):
         return table
     table = table.copy()
     table.insert(table.columns.get_loc("algo") + 1, "method", table.algo.map(method_label))
@@ -340,8 +361,9 @@ def _median_ci(values: list[float]) -> tuple[float, float, float]:
 
 
 def interactions_table(preset: str) -> pd.DataFrame:
-    """Interactions each method needs to reach PRR 0.9 and 1.0 (median over seeds, 95% bootstrap CI)."""
-    return interactions_of(load_runs(preset))
+    """Interactions each method (an averaged policy as a method of its own) needs to reach PRR 0.9 and
+    1.0 (median over seeds, 95% bootstrap CI)."""
+    return interactions_of(with_averaged(load_runs(preset)))
 
 
 def interactions_of(runs: pd.DataFrame) -> pd.DataFrame:
@@ -360,7 +382,7 @@ def interactions_of(runs: pd.DataFrame) -> pd.DataFrame:
         row["runs"] = " ".join(sorted(set(cell.run_dir)))
         rows.append(row)
     table = pd.DataFrame(rows)
-    for other in ["ours", *[a for a in BEYOND_PAPER if a in set(table.algo)]]:
+    for other in ["ours", *[a for a in (f"ours{AVERAGED}", *BEYOND_PAPER) if a in set(table.algo)]]:
         for level in (0.9, 1.0):
             key = f"to_{level}"
             gail = table[table.algo == "gail"].set_index(["task", "ds"])[key]
@@ -505,6 +527,44 @@ def write_tables(preset: str, out_dir: Path) -> dict[str, pd.DataFrame]:
     return tables
 
 
+def run_status(preset: str) -> pd.DataFrame:
+    """Every (task, ds, method) of the preset's grid (MGAIL on Hopper only) and how far its seeds
+    are: finished (``log.csv``), partial (``partial_log.csv``: an unfinished run's evaluations, with
+    the interactions it reached) and still to run."""
+    cfg = load_preset(preset)
+    rows = []
+    for task in cfg["tasks"]:
+        for ds in cfg["ds"][task]:
+            for algo in cfg["algos"]:
+                if algo == "mgail" and task != "hopper":
+                    continue
+                done, partial, missing = [], [], []
+                for seed in cfg["seeds"]:
+                    path = run_dir(preset, task, ds, algo, seed)
+                    if (path / "log.csv").is_file():
+                        done.append(seed)
+                    elif (path / PARTIAL_LOG).is_file():
+                        reached = int(pd.read_csv(path / PARTIAL_LOG).interactions.max())
+                        partial.append(f"seed {seed} to {reached:,}")
+                    else:
+                        missing.append(seed)
+                rows.append({"task": task, "ds": ds, "method": method_label(algo), "finished": len(done),
+                             "partial": "; ".join(partial) or "-",
+                             "to run": ", ".join(f"seed {s}" for s in missing) or "-"})
+    return pd.DataFrame(rows)
+
+
+def run_status_markdown(preset: str) -> str:
+    """The grid's state for ``paper_tables.md``: every run finished, or the cells that are not."""
+    status = run_status(preset)
+    todo = status[(status.finished < len(load_preset(preset)["seeds"]))]
+    if todo.empty:
+        return f"Every run of the grid is finished ({int(status.finished.sum())} runs).\n"
+    return (f"{int(status.finished.sum())} runs are finished; the tables and claims above use those only. "
+            "Still to finish (partial: an unfinished run's evaluations so far, committed as `partial_log.csv`):"
+            f"\n\n{_md(todo.reset_index(drop=True))}")
+
+
 def paper_tables(preset: str, out: Path, tables_dir: Path) -> None:
     """``paper_tables.md``: provenance, Tables 1 and 2, and the interactions table (generated)."""
     cfg = load_preset(preset)
@@ -543,5 +603,7 @@ Median over seeds with a 95% bootstrap interval; `inf` where a run never reached
 median counts it as never), `reached_*` says how many seeds did.
 
 {_md(ti)}
-{claims_markdown(cfg, tables_dir, load_runs(preset))}"""
+{claims_markdown(cfg, tables_dir, load_runs(preset))}
+## The grid's runs
+{run_status_markdown(preset)}"""
     atomic_write_text(out, text)

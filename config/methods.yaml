@@ -5,10 +5,13 @@
 #     module:  the module with train(cfg, run_dir, dataset, performance) and load_policy(run_dir, cfg)
 #     color:   its colour in the figures (a matplotlib colour)
 #     beyond_paper: true for a method the paper does not compare with (optional; figures and tables say so)
+#     demos:   the expert dataset it always reads, whatever the preset's common.demos (optional): a
+#              method run again on other data, drawn and tabulated as a row of its own
 ours: {display: Ours, section: dpig, module: algos.dpig, color: tab:red}
 ours_nossf: {display: Ours\SSF, section: dpig, module: algos.dpig, color: tab:orange}
 ours_int: {display: Ours\int, section: dpig, module: algos.dpig, color: tab:purple}
 bc: {display: BC, section: bc, module: algos.bc, color: tab:gray}
+bc_stochastic: {display: BC (stochastic demos), section: bc, module: algos.bc, color: tab:olive, demos: stochastic}
 gail: {display: GAIL, section: gail, module: algos.gail, color: tab:blue}
 mgail: {display: MGAIL, section: mgail, module: algos.mgail, color: tab:green}
 dac: {display: DAC, section: dac, module: algos.dac, color: tab:brown, beyond_paper: true}

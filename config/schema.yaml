@@ -40,7 +40,7 @@ properties:
   algos:
     type: array
     minItems: 1
-    items: {enum: [ours, ours_nossf, ours_int, bc, gail, mgail, dac]}
+    items: {enum: [ours, ours_nossf, ours_int, bc, bc_stochastic, gail, mgail, dac]}
   compare_with:
     description: >-
       another preset's runs of the same experts and datasets drawn and tabulated beside this preset's
@@ -53,7 +53,7 @@ properties:
       algos:
         type: array
         minItems: 1
-        items: {enum: [ours, ours_nossf, ours_int, bc, gail, mgail, dac]}
+        items: {enum: [ours, ours_nossf, ours_int, bc, bc_stochastic, gail, mgail, dac]}
   common:
     type: object
     additionalProperties: false

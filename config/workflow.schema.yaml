@@ -4,4 +4,4 @@ type: object
 additionalProperties: false
 required: [preset]
 properties:
-  preset: {enum: [smoke, laptop, study, paper, dac], description: "a file of config/presets/"}
+  preset: {enum: [smoke, laptop, six_tasks, study, paper, dac], description: "a file of config/presets/"}

@@ -7,6 +7,7 @@ from typing import NamedTuple
 from algos.claims import SOURCES as CLAIM_SOURCES
 from algos.config import load_preset
 from algos.datasets import dataset_file
+from algos.methods import METHODS
 from algos.tasks import get_task
 
 
@@ -44,6 +45,13 @@ P = load_preset(PRESET)  # validated by algos.config against config/schema.yaml 
 validate(P, "../config/schema.yaml")  # ... and by Snakemake's validate, before any job starts
 EXPERTS = P["experts_root"]
 DEMOS_FILE = dataset_file("", P["common"]["demos"]).name  # demos.npz or demos_stochastic.npz
+
+
+def demos_file(algo):
+    """The dataset file a method's runs read: its registry's ``demos`` if it has one, else the preset's."""
+    return dataset_file("", METHODS[algo].demos).name if METHODS[algo].demos else DEMOS_FILE
+
+
 RESULTS = f"results/{PRESET}"
 LOGS = f"logs/{PRESET}"
 # The default preset writes the top-level figures and paper_tables.md; others write under results/.

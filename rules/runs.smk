@@ -7,7 +7,7 @@ rule run:
     input:
         perf=f"{EXPERTS}/{{task}}/performance.json",
         # a regenerated dataset has the same bytes, so its new file time is no reason to rerun
-        demos=ancient(f"{EXPERTS}/{{task}}/{DEMOS_FILE}"),
+        demos=lambda w: ancient(f"{EXPERTS}/{w.task}/{demos_file(w.algo)}"),
     output:
         ensure(f"{RESULTS}/{{task}}/ds{{ds}}/{{algo}}/seed{{seed}}/log.csv", non_empty=True),
     wildcard_constraints:

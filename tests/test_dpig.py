@@ -550,3 +550,24 @@ def test_a_members_state_is_a_single_runs_state():
     for name in ("policy", "reward_net", "screening_net"):
         for a, b in zip(getattr(batch, name).parameters(), getattr(single, name).parameters()):
             torch.testing.assert_close(a[1], b[0], rtol=0, atol=1e-6)
+
+
+def test_the_averaged_policy_is_the_bias_corrected_moving_average_of_the_weights():
+    """After t updates the averaged policy's weights are sum_i (1 - d) d^(t - i) theta_i / (1 - d^t)
+    over the policy's weights theta_1..theta_t after each update; it is never acted on."""
+    decay = 0.9
+    agent = make_agent(members=VARIANTS, policy_avg_decay=decay)
+    history = []
+    for _ in range(5):
+        agent.update()
+        history.append([p.detach().clone() for p in agent.policy.parameters()])
+    t = len(history)
+    weights = [(1 - decay) * decay ** (t - i) / (1 - decay ** t) for i in range(1, t + 1)]
+    for k in range(len(VARIANTS)):
+        averaged = agent.averaged_policy(k, t)[1].net.state_dict()
+        for j, key in enumerate(averaged):
+            expected = sum(w * h[j][k, 0] if j % 2 else w * h[j][k] for w, h in zip(weights, history))
+            torch.testing.assert_close(averaged[key], expected, rtol=1e-5, atol=1e-7)
+    acting = agent.acting_policy(0)[1].net.state_dict()
+    assert not torch.equal(acting["0.weight"], agent.averaged_policy(0, t)[1].net.state_dict()["0.weight"])
+    assert agent.averaged_policy(0, 0)[1].net.state_dict()["0.weight"].equal(acting["0.weight"])  # no update yet

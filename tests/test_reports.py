@@ -69,3 +69,44 @@ def test_comparison_puts_dac_beside_the_other_presets_methods(tmp_path, monkeypa
     assert "| reacher | 4 | DAC (beyond the paper) | 0.9 | 2e+04 | 2e+05 | 2 | 2e+05 | 10 |" in ratios
     assert "| reacher | 25 | DAC (beyond the paper) | 0.9 | 2e+04 | inf | 0 | 3e+05 | > 15 |" in ratios
     assert "| reacher | 25 | DAC (beyond the paper) | 1 | inf | inf | 0 | 3e+05 | - |" in ratios
+
+
+def _log_run(root, task, algo, seed, prr, prr_avg=None, every=5000, preset="six_tasks", name="log.csv"):
+    out = root / "results" / preset / task / ("ds80" if task == "humanoid" else "ds4") / algo / f"seed{seed}"
+    out.mkdir(parents=True, exist_ok=True)
+    log = {"interactions": [i * every for i in range(len(prr))], "prr": prr, "return_mean": prr,
+           "cpu_time_s": [float(i) for i in range(len(prr))]}
+    if prr_avg is not None:
+        log.update(prr_avg=prr_avg, return_mean_avg=prr_avg)
+    pd.DataFrame(log).to_csv(out / name, index=False)
+
+
+def test_an_averaged_policy_is_tabulated_as_a_method_of_its_own(tmp_path, monkeypatch):
+    """Ours' averaged policy (prr_avg) gets its own labelled rows right after Ours' in the final and
+    interactions tables; a method without one (BC) gets none."""
+    from algos.reports import final_table, interactions_table
+
+    monkeypatch.chdir(tmp_path)
+    for seed in (0, 1, 2):
+        _log_run(tmp_path, "hopper", "ours", seed, [0.0, 0.95, 0.4], prr_avg=[0.0, 0.5, 0.92])
+        _log_run(tmp_path, "hopper", "bc", seed, [0.6], every=0)
+    final = final_table("six_tasks")
+    assert final.algo.tolist() == ["ours", "ours_avg", "bc"]
+    assert final.set_index("algo").final_prr.round(2).to_dict() == {"ours": 0.4, "ours_avg": 0.92, "bc": 0.6}
+    assert final.method.tolist() == ["Ours", "Ours, averaged policy (beyond the paper)", "BC"]
+    reach = interactions_table("six_tasks").set_index("algo")
+    assert reach.loc["ours", "to_0.9"] == 5000 and reach.loc["ours_avg", "to_0.9"] == 10_000
+
+
+def test_run_status_lists_finished_partial_and_missing_runs(tmp_path, monkeypatch):
+    from algos.reports import run_status, run_status_markdown
+
+    monkeypatch.chdir(tmp_path)
+    _log_run(tmp_path, "reacher", "ours", 0, [0.0, 0.9])
+    _log_run(tmp_path, "reacher", "ours", 1, [0.0, 0.5, 0.7], name="partial_log.csv")
+    status = run_status("six_tasks").set_index(["task", "method"])
+    assert status.loc[("reacher", "Ours")].to_dict() == {"ds": 4, "finished": 1, "partial": "seed 1 to 10,000",
+                                                         "to run": "seed 2"}
+    assert "MGAIL" not in status.loc["reacher"].index and "MGAIL" in status.loc["hopper"].index
+    assert status.loc[("humanoid", "BC (stochastic demos)"), "to run"] == "seed 0, seed 1, seed 2"
+    assert run_status_markdown("six_tasks").startswith("1 runs are finished")

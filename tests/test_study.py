@@ -140,16 +140,16 @@ def test_claims_rules_separate_holds_fails_and_untestable():
         [("reacher", 4, 3.0, 28.95, "a", "a"), ("hopper", 4, 2.0, 4.29, "b", "b")])
     runs = pd.DataFrame(columns=["task", "ds", "algo", "interactions", "prr"])
     verdict, lines = claims.claim_c1(laptop, final, inter, t1, runs)
-    assert verdict == claims.UNTESTABLE and lines[0].endswith(claims.HOLDS) and lines[1].endswith(claims.UNTESTABLE)
+    assert verdict == claims.UNTESTABLE and lines[0].text.endswith(claims.HOLDS) and lines[1].text.endswith(claims.UNTESTABLE)
     verdict, lines = claims.claim_c2(laptop, final, inter, t1, runs)
-    assert lines[0].endswith(claims.FAILS) and "GAIL / Ours = 5.0" in lines[0] and verdict == claims.FAILS
+    assert lines[0].text.endswith(claims.FAILS) and "GAIL / Ours = 5.0" in lines[0].text and verdict == claims.FAILS
     verdict, lines = claims.claim_c3(laptop, final, inter, t1, runs)
-    assert lines[0].endswith(claims.HOLDS) and lines[1].endswith(claims.UNTESTABLE)
+    assert lines[0].text.endswith(claims.HOLDS) and lines[1].text.endswith(claims.UNTESTABLE)
     verdict, lines = claims.claim_c4(laptop, final, inter, t1, runs)
-    assert verdict == claims.UNTESTABLE and lines[0].endswith(claims.HOLDS)  # Hopper: neither reached 0.5
+    assert verdict == claims.UNTESTABLE and lines[0].text.endswith(claims.HOLDS)  # Hopper: neither reached 0.5
     verdict, lines = claims.claim_c5(laptop, final, inter, t1, runs)
-    assert lines[0].endswith(claims.FAILS)  # BC 0.97 is not below Ours 0.95 on Reacher
-    assert lines[1].endswith(claims.UNTESTABLE)  # Hopper: Ours short of the expert at 30k of 2M
+    assert lines[0].text.endswith(claims.FAILS)  # BC 0.97 is not below Ours 0.95 on Reacher
+    assert lines[1].text.endswith(claims.UNTESTABLE)  # Hopper: Ours short of the expert at 30k of 2M
     assert verdict == claims.FAILS
 
 
@@ -198,3 +198,27 @@ def test_claims_decide_c2_and_c3_against_the_paper_settings_gail(tmp_path):
     assert lines["C2"][1].endswith("GAIL / Ours = 13.3: " + claims.HOLDS)
     assert "batch shares (K=3)" in lines["C3"][1] and "ratio 4.00 (paper 4.29)" in lines["C3"][1]
     assert lines["C3"][1].endswith("criteria GAIL a / Ours a: " + claims.HOLDS)
+
+
+def test_the_verdict_table_gives_each_cells_verdict_and_budget():
+    """One row per cell in the preset's task order, Ours' budget beside the paper's M episodes, and
+    each claim's verdict there; C5's two findings in one cell combine (one fails: does not hold)."""
+    six = load_preset("six_tasks")
+    findings = {"C1": [claims.Finding("hopper", 4, claims.HOLDS, ""), claims.Finding("reacher", 4, claims.UNTESTABLE, "")],
+                "C5": [claims.Finding("hopper", 4, claims.HOLDS, ""), claims.Finding("hopper", 4, claims.FAILS, "")],
+                "C6": []}
+    rows = [line for line in claims.verdict_table(six, findings) if line.startswith("| ") and "task" not in line]
+    assert rows == ["| reacher | 4 | 20,000 (100,000) | not testable | - | - |",
+                    "| hopper | 4 | 300,000 (2,000,000) | holds | does not hold | - |"]
+
+
+def test_claims_report_the_averaged_policy_beside_ours():
+    laptop = load_preset("laptop")
+    final, inter, t1 = _tables([("hopper", 4, "ours", 0.5), ("hopper", 4, "ours_avg", 0.93)],
+                               [("hopper", 4, "ours", 40000.0), ("hopper", 4, "ours_avg", 60000.0),
+                                ("hopper", 4, "gail", float("inf"))])
+    runs = pd.DataFrame(columns=["task", "ds", "algo", "interactions", "prr"])
+    _, (c1,) = claims.claim_c1(laptop, final, inter, t1, runs)
+    assert "final PRR 0.50; its averaged policy (beyond the paper) 0.93" in c1.text
+    _, (c2,) = claims.claim_c2(laptop, final, inter, t1, runs)
+    assert "Ours 40,000 (its averaged policy, beyond the paper: 60,000)" in c2.text

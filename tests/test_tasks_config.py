@@ -48,7 +48,7 @@ def test_paper_preset_is_the_papers_settings():
     (("laptop", "ours", "hopper", 4, 0, ["dpig.colour=1"]), "unknown key 'colour'"),
     (("laptop", "ours", "hopper", 4, 0, ["common.flush_denormal=sometimes"]), "common.flush_denormal"),
     (("laptop", "ours", "hopper", 4, 0, ["dpig.lr"]), "not KEY=VALUE"),
-    (("nosuch", "ours", "hopper", 4, 0, []), "known presets: .*laptop, paper, smoke"),
+    (("nosuch", "ours", "hopper", 4, 0, []), "known presets: .*laptop, paper, six_tasks, smoke"),
 ])
 def test_bad_config_is_refused(args, message):
     with pytest.raises((ConfigError, UnknownTaskError), match=message):
@@ -84,3 +84,11 @@ def test_bad_registry_entry_is_refused_by_name(tmp_path):
     with pytest.raises(ValueError, match=r"'tiny' .* unknown \['beyond'\]"):
         load_methods(tmp_path / "methods.yaml")
     assert METHODS["dac"].beyond_paper and not METHODS["ours"].beyond_paper
+
+
+def test_a_method_that_reads_one_dataset_gets_it_whatever_the_preset():
+    """``bc_stochastic`` (registry: demos: stochastic) is BC on the stochastic expert's data in a
+    preset whose common.demos is deterministic; its config says so."""
+    cfg = run_config("six_tasks", "bc_stochastic", "hopper", 4, 0)
+    assert cfg["demos"] == "stochastic" and cfg["bc"] == run_config("six_tasks", "bc", "hopper", 4, 0)["bc"]
+    assert run_config("six_tasks", "bc", "hopper", 4, 0)["demos"] == "deterministic"

@@ -25,7 +25,7 @@ ds:  # the paper's ds = 4 column; ds 25 (Humanoid 240) later
   humanoid: [80]
 seeds: [0, 1, 2]
 batch: cell  # one job trains a (task, ds) cell's Ours-family runs together
-algos: [ours, ours_nossf, ours_int, bc, gail, dac, mgail]  # mgail: Hopper only
+algos: [ours, ours_nossf, ours_int, bc, bc_stochastic, gail, dac, mgail]  # mgail: Hopper only
 common:
   eval_every: 5000
   eval_episodes: 10
