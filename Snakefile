@@ -30,3 +30,4 @@ rule all:
         rules.tables.output if "study" not in P else [],
         rules.paper_tables.output if "study" not in P else [],
         rules.comparison.output if "compare_with" in P else [],
+        rules.aggregate.output if "study" not in P and len(P["tasks"]) > 1 else [],

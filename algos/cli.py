@@ -98,6 +98,13 @@ def cmd_evaluate_run(args) -> None:
           f"last log.csv row: {result['logged_return_mean']:.2f}")
 
 
+def cmd_export_minari(args) -> None:
+    from algos.minari_io import export_minari
+
+    name = export_minari(args.task, args.root, args.demos, args.experts)
+    print(f"[export-minari] wrote {name} under {args.root}")
+
+
 def cmd_report(args) -> None:
     from algos import reports
 
@@ -119,6 +126,12 @@ def cmd_report(args) -> None:
         out = Path(args.out)
         reports.comparison_report(args.preset, out.with_suffix(".md"), out)
         print(f"[report] wrote {out}.md and {out}.{{png,pdf}}")
+        return
+    if args.what == "aggregate":  # --out: the Markdown file; --figure: the figure's stem
+        from algos.aggregate import aggregate_report
+
+        aggregate_report(args.preset, Path(args.out), Path(args.figure))
+        print(f"[report] wrote {args.out} and {args.figure}.{{png,pdf}}")
         return
     algos = args.algos.split(",") if args.algos else None
     if args.what == "figure1":
@@ -168,6 +181,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n", type=int, default=None, help="trajectories (default: the task's largest ds)")
     p.set_defaults(func=cmd_demos)
 
+    p = sub.add_parser("export-minari", help="write a task's expert dataset as a local Minari dataset",
+                       description="Write every trajectory of the task's expert dataset, in order, as the "
+                                   "local Minari dataset dpig-repro/<task>/expert-v0 (expert-stochastic-v0 "
+                                   "with --demos stochastic) under --root; no network. Train on it with "
+                                   "MINARI_DATASETS_PATH=ROOT and --set common.demos=minari:<id>.")
+    p.add_argument("--task", required=True, choices=list(TASKS))
+    p.add_argument("--demos", choices=["deterministic", "stochastic"], default="deterministic",
+                   help="which of the task's expert datasets (default deterministic)")
+    p.add_argument("--root", type=Path, default=Path("minari_datasets"),
+                   help="the local Minari datasets root (default minari_datasets/)")
+    p.add_argument("--experts", type=Path, default=Path("experts"), help="experts root (default experts/)")
+    p.set_defaults(func=cmd_export_minari)
+
     p = sub.add_parser("run", help="one training run of an imitation method, or a batch of Ours-family runs",
                        description="One run, or with comma-separated --algo and --seed lists, every (algo, "
                                    "seed) of them trained as one batch in one process (Ours-family runs "
@@ -199,7 +225,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_evaluate_run)
 
     p = sub.add_parser("report", help="figures and tables from the finished runs of a preset")
-    p.add_argument("what", choices=["figure1", "figure2", "tables", "paper_tables", "readme", "study", "comparison"])
+    p.add_argument("what", choices=["figure1", "figure2", "tables", "paper_tables", "readme", "study", "comparison",
+                                       "aggregate"])
     p.add_argument("--preset", default="laptop")
     p.add_argument("--out", type=Path, default=None,
                    help="figure: path without suffix (.png and .pdf are written); tables: a folder; "

@@ -170,7 +170,9 @@ def _wrap(text: str, width: int = 150) -> str:
 
 
 def time_to_expert(log: pd.DataFrame) -> tuple[float, str, float]:
-    """CPU time at which PRR first reaches 1.0 (criterion a), else at its highest PRR (criterion b)."""
+    """CPU time at which PRR first reaches 1.0 (criterion a), else at its highest PRR (criterion b);
+    evaluations after the start only (the one before any training has taken no time)."""
+    log = log[log.interactions > 0]
     reached = log[log.prr >= 1.0]
     if not reached.empty:
         row = reached.iloc[0]
@@ -348,16 +350,15 @@ def interactions_to(log: pd.DataFrame, level: float) -> float:
 
 
 def _median_ci(values: list[float]) -> tuple[float, float, float]:
-    """Median and a 95% bootstrap interval; inf where a run never reached the level."""
-    from scipy.stats import bootstrap
+    """Median and its 95% bootstrap interval (``algos.aggregate.stratified_interval``, one task); inf
+    where a run never reached the level."""
+    from algos.aggregate import stratified_interval
 
     med = float(np.median(values))
-    finite = np.isfinite(values).all()
-    if len(values) < 2 or not finite or len(set(values)) == 1:
+    if len(values) < 2 or not np.isfinite(values).all():
         return med, med, med
-    ci = bootstrap((np.asarray(values),), np.median, n_resamples=2000, method="percentile",
-                   random_state=0).confidence_interval
-    return med, float(ci.low), float(ci.high)
+    _, (low, high) = stratified_interval(np.asarray(values, dtype=float)[:, None], np.median)
+    return med, float(low), float(high)
 
 
 def interactions_table(preset: str) -> pd.DataFrame:

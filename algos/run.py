@@ -29,6 +29,7 @@ BATCH_MAY_DIFFER = ("algo", "seed", "dpig.obs_norm")  # what the members of a ba
 # A finished member's log.csv, copied when another member of its batch diverged: Snakemake deletes a
 # failed job's outputs, and the rerun restores the copy instead of training the member again.
 KEPT_LOG = "log.kept.csv"
+MINARI = "minari:"  # common.demos: a local Minari dataset (algos.minari_io)
 
 
 def run_dir(preset: str, task: str, ds: int, algo: str, seed: int) -> Path:
@@ -37,8 +38,12 @@ def run_dir(preset: str, task: str, ds: int, algo: str, seed: int) -> Path:
 
 def run_dataset(cfg: dict):
     """The expert dataset a run config names: its task, ds and ``demos`` mode (configs written before
-    the key existed used the deterministic expert's)."""
+    the key existed used the deterministic expert's), or the local Minari dataset ``minari:<id>``."""
     mode = cfg.get("demos", "deterministic")
+    if mode.startswith(MINARI):
+        from algos.minari_io import load_minari
+
+        return load_minari(mode.removeprefix(MINARI), cfg["task"], cfg["ds"])
     path = dataset_file(Path(cfg["experts_root"]) / cfg["task"], mode)
     return load_dataset(path, cfg["task"], cfg["ds"], mode)
 
@@ -120,6 +125,10 @@ def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
         if experts_root is not None:
             cfg["experts_root"] = str(experts_root)
         cfg["threads"] = threads
+        if cfg["demos"].startswith(MINARI):  # the dataset's bytes, so that a resume refuses another one
+            from algos.minari_io import minari_hash
+
+            cfg["demos_sha256"] = minari_hash(cfg["demos"].removeprefix(MINARI))
         if cfg["device"] == "cuda" and not torch.cuda.is_available():
             raise ConfigError("device: cuda was asked for, but torch sees no CUDA device")
         if (out / "log.csv").exists() and (out / "policy.pt").exists():

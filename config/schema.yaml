@@ -69,11 +69,12 @@ properties:
           treat float32 values below 1.2e-38 as 0 in training (torch.set_flush_denormal); on CPUs,
           arithmetic on such values is many times slower, and DPIG's nets produce them
       demos:
-        enum: [deterministic, stochastic]
+        oneOf: [{enum: [deterministic, stochastic]}, {type: string, pattern: "^minari:.+"}]
         description: >-
           which expert dataset the runs read: the deterministic expert's (demos.npz, the paper's
           reading) or trajectories sampled from the stochastic TRPO policy (demos_stochastic.npz, as
-          openai/imitation's pipeline samples them)
+          openai/imitation's pipeline samples them), or minari:<dataset id>, a local Minari dataset of
+          the task's environment (the root in MINARI_DATASETS_PATH; its hash goes into config.yaml)
   dpig:
     type: object
     additionalProperties: false

@@ -110,3 +110,23 @@ if "compare_with" in P:
             ENV
         shell:
             "python -m algos report comparison --preset {params.preset} --out {params.stem} > {log} 2>&1"
+
+
+# Aggregates across tasks (rliable) for a preset with more than one task (not the study's variants).
+rule aggregate:
+    input:
+        grid(P["algos"]),
+    output:
+        md=f"{RESULTS}/aggregate.md",
+        png=f"{FIGURES}/{PRESET}_aggregate.png",
+        pdf=f"{FIGURES}/{PRESET}_aggregate.pdf",
+    params:
+        preset=PRESET,
+        stem=lambda w, output: os.path.splitext(output.png)[0],
+    log:
+        f"{LOGS}/aggregate.log",
+    conda:
+        ENV
+    shell:
+        "python -m algos report aggregate --preset {params.preset} --out {output.md} --figure {params.stem} "
+        "> {log} 2>&1"
