@@ -18,6 +18,7 @@ from algos.common import (DeterministicPolicy, ObsNormalizer, RunLog, TrainingCl
                           load_deterministic_policy, prr, rng_state, save_deterministic_policy,
                           set_rng_state)
 from algos.datasets import Dataset
+from algos.io import save_checkpoint
 from algos.tasks import get_task
 
 load_policy = load_deterministic_policy  # (run_dir, cfg) -> obs -> action of policy.pt
@@ -74,8 +75,8 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
                     "return_std": float(np.std(returns)), "prr": prr(mean, performance),
                     "epoch": state["epoch"], "train_loss": state["train_loss"], "val_loss": val,
                     "best_val_loss": state["best_val"]}, tag, state["updates"] / max(wall_s, 1e-9))
-        torch.save({"policy": policy.state_dict(), "opt": opt.state_dict(), "rng": rng_state(rng, generator),
-                    "state": state, "rows": log.rows, "clock": (clock.cpu_s, clock.wall_s)}, ckpt_path)
+        save_checkpoint({"policy": policy.state_dict(), "opt": opt.state_dict(), "rng": rng_state(rng, generator),
+                         "state": state, "rows": log.rows, "clock": (clock.cpu_s, clock.wall_s)}, ckpt_path)
         clock.resume()
 
     if not log.rows:

@@ -50,6 +50,7 @@ from algos.common import RunLog, TrainingClock, expert_pairs, obs_stats, prr, ta
 from algos.datasets import Dataset
 from algos.dpig import TRAIN_SEED_OFFSET, TrainingDiverged
 from algos.experts import rollout_returns
+from algos.io import save_checkpoint
 from algos.tasks import get_task, make_env
 
 STAT_NAMES = ("disc_loss", "grad_penalty", "disc_expert_acc", "disc_gen_acc", "gen_reward_mean", "critic_loss")
@@ -357,9 +358,8 @@ def generator_actor(policy: TD3Policy, mean: np.ndarray, std: np.ndarray):
     return act
 
 
-def save_checkpoint(path: Path, model: DACTD3, trainer: DiscriminatorTrainer, log: RunLog,
-                    clock: TrainingClock) -> None:
-    """One file, replaced atomically: the TD3 model (SB3's ``save``) and replay buffer (SB3's
+def checkpoint_state(model: DACTD3, trainer: DiscriminatorTrainer, log: RunLog, clock: TrainingClock) -> dict:
+    """A checkpoint's content (one file): the TD3 model (SB3's ``save``) and replay buffer (SB3's
     ``save_replay_buffer``) as bytes, the discriminator, the log rows, the clock and the generators."""
     with tempfile.TemporaryDirectory() as tmp:
         zip_path, buffer_path = Path(tmp) / "td3.zip", Path(tmp) / "replay.pkl"
@@ -369,8 +369,7 @@ def save_checkpoint(path: Path, model: DACTD3, trainer: DiscriminatorTrainer, lo
     state.update(episodes=model._episode_num, trainer=trainer.state_dict(), rows=log.rows,
                  clock=(clock.cpu_s, clock.wall_s), torch_rng=torch.get_rng_state(), np_rng=np.random.get_state(),
                  action_space_rng=model.action_space.np_random.bit_generator.state)
-    torch.save(state, path.with_suffix(".tmp"))
-    path.with_suffix(".tmp").replace(path)
+    return state
 
 
 def load_checkpoint(state: dict, venv: DummyVecEnv, trainer: DiscriminatorTrainer) -> DACTD3:
@@ -425,7 +424,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
 
     def checkpoint() -> None:
         clock.pause()
-        save_checkpoint(ckpt_path, model, trainer, log, clock)
+        save_checkpoint(checkpoint_state(model, trainer, log, clock), ckpt_path)
         clock.resume()
 
     if not log.rows:

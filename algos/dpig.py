@@ -41,6 +41,7 @@ from algos.common import (BoundedPolicy, DeterministicPolicy, ObsNormalizer, Rep
                           evaluate, load_deterministic_policy, mlp, prr, rng_state,
                           save_deterministic_policy, set_rng_state)
 from algos.datasets import Dataset
+from algos.io import save_checkpoint
 from algos.tasks import get_task, make_env
 
 load_policy = load_deterministic_policy  # (run_dir, cfg) -> obs -> action of policy.pt
@@ -667,10 +668,9 @@ def train_batch(cfgs: Sequence[dict], run_dirs: Sequence[Path], dataset: Dataset
         stats_sum[k], r.stats_n = 0.0, 0
 
     def checkpoint(k: int, r: MemberRun) -> None:
-        torch.save({"agent": agent.member_state_dict(k), "rng": rng_state(r.np_rng, agent.generators[k]),
-                    "counters": dict(r.counters), "stats_sum": stats_sum[k].cpu(), "stats_n": r.stats_n,
-                    "rows": r.log.rows, "clock": (r.cpu_s, r.wall_s)}, r.ckpt_path.with_suffix(".tmp"))
-        r.ckpt_path.with_suffix(".tmp").replace(r.ckpt_path)
+        save_checkpoint({"agent": agent.member_state_dict(k), "rng": rng_state(r.np_rng, agent.generators[k]),
+                         "counters": dict(r.counters), "stats_sum": stats_sum[k].cpu(), "stats_n": r.stats_n,
+                         "rows": r.log.rows, "clock": (r.cpu_s, r.wall_s)}, r.ckpt_path)
         r.last_ckpt = r.counters["interactions"]
 
     def finish(k: int, r: MemberRun) -> None:

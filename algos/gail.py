@@ -9,6 +9,7 @@ the discriminator takes ``disc_steps`` full-batch Adam steps on that rollout aga
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +25,7 @@ from torch import nn
 from algos.common import RunLog, TrainingClock, expert_pairs, obs_stats, prr, tanh_mlp
 from algos.datasets import Dataset
 from algos.experts import rollout_returns
+from algos.io import save_checkpoint
 from algos.tasks import get_task
 
 EXTRA_COLUMNS = ("iteration", "disc_loss", "disc_expert_acc", "disc_gen_acc", "gen_reward_mean",
@@ -168,7 +170,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     disc = Discriminator(spec.obs_dim, spec.act_dim, g["disc_hidden"])
     disc_opt = torch.optim.Adam(disc.parameters(), lr=g["disc_lr"])
     callback = TrainDiscriminator(disc, disc_opt, expert, g["disc_steps"], g["disc_entropy"])
-    ckpt_model, ckpt_state = run_dir / "checkpoint_trpo.zip", run_dir / "checkpoint.pt"
+    ckpt_state = run_dir / "checkpoint.pt"  # one file: the TRPO model's zip as bytes, and the rest
     iteration = 0
     log, clock = RunLog(run_dir, EXTRA_COLUMNS), TrainingClock()
     if ckpt_state.exists():
@@ -183,7 +185,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     venv = DiscriminatorReward(make_vec_env(spec.env_id, n_envs=1, seed=seed * 1_000_000 + iteration),
                                disc, mean, std)
     if ckpt_state.exists():
-        model = TRPO.load(ckpt_model, env=venv, device="cpu")
+        model = TRPO.load(io.BytesIO(state["model"]), env=venv, device="cpu")
         print(f"[gail {task}] resuming at iteration {iteration}")
     else:
         model = make_generator(g, venv, seed)
@@ -208,11 +210,12 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
 
     def checkpoint() -> None:
         clock.pause()
-        model.save(ckpt_model)
-        torch.save({"disc": disc.state_dict(), "disc_opt": disc_opt.state_dict(), "iteration": iteration,
-                    "episodes": callback.episodes, "stats": callback.stats, "rows": log.rows,
-                    "clock": (clock.cpu_s, clock.wall_s), "torch_rng": torch.get_rng_state(),
-                    "np_rng": np.random.get_state()}, ckpt_state)
+        zipped = io.BytesIO()
+        model.save(zipped)
+        save_checkpoint({"model": zipped.getvalue(), "disc": disc.state_dict(), "disc_opt": disc_opt.state_dict(),
+                         "iteration": iteration, "episodes": callback.episodes, "stats": callback.stats,
+                         "rows": log.rows, "clock": (clock.cpu_s, clock.wall_s), "torch_rng": torch.get_rng_state(),
+                         "np_rng": np.random.get_state()}, ckpt_state)
         clock.resume()
 
     if not log.rows:
@@ -229,7 +232,6 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     torch.save({"policy": model.policy.state_dict(), "obs_mean": mean, "obs_std": std,
                 "hidden": g["policy_hidden"]}, run_dir / "policy.pt")
     log.finish()
-    ckpt_model.unlink(missing_ok=True)
     ckpt_state.unlink(missing_ok=True)
 
 

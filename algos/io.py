@@ -27,3 +27,18 @@ def atomic_write_bytes(path: Path | str, data: bytes) -> None:
 
 def atomic_write_text(path: Path | str, text: str) -> None:
     atomic_write_bytes(path, text.encode())
+
+
+def save_checkpoint(state: dict, path: Path | str) -> None:
+    """``torch.save(state)`` to ``path`` atomically: into a temporary file beside it, flushed to disk
+    (fsync), then renamed over it. A kill during the write leaves the previous checkpoint whole; the
+    run resumes from it."""
+    import torch
+
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    with open(tmp, "wb") as f:
+        torch.save(state, f)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)

@@ -26,6 +26,7 @@ from algos.common import (BoundedPolicy, RunLog, TrainingClock, evaluate, expert
                           rng_state, set_rng_state, tanh_mlp)
 from algos.datasets import Dataset
 from algos.gail import Discriminator, discriminator_loss
+from algos.io import save_checkpoint
 from algos.tasks import get_task, make_env
 
 EXTRA_COLUMNS = ("iteration", "model_loss", "disc_loss", "policy_objective", "policy_std")
@@ -196,11 +197,11 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
             log_row()
         if counters["iteration"] % m["checkpoint_every_iters"] == 0:
             clock.pause()
-            torch.save({**{k: v.state_dict() for k, v in nets.items()},
-                        **{f"{k}_opt": v.state_dict() for k, v in opts.items()},
-                        "buffer": {k: v[:fill["size"]].clone() for k, v in buffer.items()}, "fill": dict(fill),
-                        "counters": dict(counters), "stats": dict(stats), "rows": log.rows,
-                        "clock": (clock.cpu_s, clock.wall_s), "rng": rng_state(np_rng, generator)}, ckpt_path)
+            save_checkpoint({**{k: v.state_dict() for k, v in nets.items()},
+                             **{f"{k}_opt": v.state_dict() for k, v in opts.items()},
+                             "buffer": {k: v[:fill["size"]].clone() for k, v in buffer.items()}, "fill": dict(fill),
+                             "counters": dict(counters), "stats": dict(stats), "rows": log.rows,
+                             "clock": (clock.cpu_s, clock.wall_s), "rng": rng_state(np_rng, generator)}, ckpt_path)
             clock.resume()
     env.close()
     torch.save({"policy": acting.state_dict(), "net": policy.state_dict(), "obs_mean": mean, "obs_std": std},
