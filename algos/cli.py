@@ -50,7 +50,8 @@ def cmd_evaluate_expert(args) -> None:
 
 
 def cmd_demos(args) -> None:
-    from algos.datasets import dataset_file, sample_dataset
+    from algos.datasets import sample_dataset
+    from algos.io import dataset_file
     from algos.experts import evaluation_settings
 
     ev = evaluation_settings(args.settings)

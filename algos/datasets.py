@@ -23,7 +23,7 @@ import numpy as np
 import torch
 
 from algos.experts import expert_hash, load_expert
-from algos.io import atomic_write_bytes
+from algos.io import DatasetError, atomic_write_bytes
 from algos.tasks import Task, get_task, make_env
 
 ARRAYS = {  # name -> (dtype, per-row shape given the task)
@@ -36,10 +36,6 @@ ARRAYS = {  # name -> (dtype, per-row shape given the task)
     "terminated": (np.bool_, lambda t: ()),
     "truncated": (np.bool_, lambda t: ()),
 }
-
-
-class DatasetError(ValueError):
-    """A dataset file that is missing, corrupt, or not what was asked for."""
 
 
 @dataclass(frozen=True)
@@ -139,17 +135,6 @@ def _check_array(path: Path, data, name: str, spec: Task, rows: int) -> np.ndarr
     if array.dtype.kind == "f" and not np.isfinite(array).all():
         raise DatasetError(f"{path}: {name!r} holds non-finite values")
     return array
-
-
-POLICY_MODES = ("deterministic", "stochastic")
-
-
-def dataset_file(expert_dir: Path | str, mode: str = "deterministic") -> Path:
-    """The dataset of a policy mode: ``demos.npz`` (the expert's mean action) or ``demos_stochastic.npz``
-    (actions sampled from the TRPO policy)."""
-    if mode not in POLICY_MODES:
-        raise DatasetError(f"demos mode {mode!r}: expected one of {', '.join(POLICY_MODES)}")
-    return Path(expert_dir) / ("demos.npz" if mode == "deterministic" else f"demos_{mode}.npz")
 
 
 def load_dataset(path: Path | str, task: str, n: int, mode: str = "deterministic") -> Dataset:

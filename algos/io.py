@@ -1,4 +1,5 @@
-"""Small file helpers shared by every module: atomic writes, and a run directory's file names."""
+"""Small file helpers shared by every module: atomic writes, a run directory's file names, and an
+expert dataset's file name. No torch at import: the Snakefile reads these names."""
 
 from __future__ import annotations
 
@@ -9,6 +10,19 @@ from pathlib import Path
 # An unfinished run's evaluations so far, copied from its progress.csv when the work on it stops and
 # committed; reports show such runs as partial. The run's log.csv supersedes it when it finishes.
 PARTIAL_LOG = "partial_log.csv"
+POLICY_MODES = ("deterministic", "stochastic")  # the expert datasets a task has (common.demos)
+
+
+class DatasetError(ValueError):
+    """A dataset file that is missing, corrupt, or not what was asked for."""
+
+
+def dataset_file(expert_dir: Path | str, mode: str = "deterministic") -> Path:
+    """The dataset of a policy mode: ``demos.npz`` (the expert's mean action) or ``demos_stochastic.npz``
+    (actions sampled from the TRPO policy)."""
+    if mode not in POLICY_MODES:
+        raise DatasetError(f"demos mode {mode!r}: expected one of {', '.join(POLICY_MODES)}")
+    return Path(expert_dir) / ("demos.npz" if mode == "deterministic" else f"demos_{mode}.npz")
 
 
 def atomic_write_bytes(path: Path | str, data: bytes) -> None:

@@ -22,8 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from algos.datasets import Dataset, DatasetError, Trajectory, dataset_file, load_dataset
+from algos.datasets import Dataset, Trajectory, load_dataset
 from algos.experts import read_performance
+from algos.io import DatasetError, dataset_file
 from algos.tasks import get_task
 
 PREFIX = "minari:"  # common.demos: minari:<dataset id>

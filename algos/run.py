@@ -19,9 +19,9 @@ import yaml
 
 from algos.common import float_mode, prr
 from algos.config import SECTION, ConfigError, run_config
-from algos.datasets import dataset_file, load_dataset
+from algos.datasets import load_dataset
 from algos.experts import read_performance, rollout_returns
-from algos.io import atomic_write_text
+from algos.io import atomic_write_text, dataset_file
 from algos.methods import METHODS
 
 NOT_COMPARED = ("threads", "batch")  # may differ between a run and its resumption

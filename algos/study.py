@@ -73,7 +73,7 @@ def variant_label(study: dict, variant: str) -> str:
 
 def demos_path(preset: dict, task: str, variant: str) -> str:
     """The expert dataset ``variant``'s runs on ``task`` read (its changes may set common.demos)."""
-    from algos.datasets import dataset_file
+    from algos.io import dataset_file
 
     mode = preset["common"]["demos"]
     for change in variant_changes(preset["study"], variant):

@@ -6,7 +6,7 @@ from typing import NamedTuple
 
 from algos.claims import SOURCES as CLAIM_SOURCES
 from algos.config import load_preset
-from algos.datasets import dataset_file
+from algos.io import dataset_file
 from algos.methods import METHODS
 from algos.tasks import get_task
 

@@ -4,9 +4,10 @@ import zipfile
 import numpy as np
 import pytest
 
-from algos.datasets import DatasetError, _npz_bytes, dataset_file, load_dataset, sample_dataset
+from algos.datasets import _npz_bytes, load_dataset, sample_dataset
 from algos.experts import (LOG_FILE, MODEL_FILE, PERF_FILE, STATS_FILE, ExpertFileError, load_expert,
                            read_performance)
+from algos.io import DatasetError, dataset_file
 
 
 def test_tiny_training_writes_every_expert_file(experts_root):

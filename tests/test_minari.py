@@ -7,8 +7,8 @@ import pandas as pd
 import pytest
 import yaml
 
-from algos.datasets import DatasetError
 from algos.experts import expert_hash
+from algos.io import DatasetError
 from algos.minari_io import export_minari, load_minari
 from algos.run import run
 

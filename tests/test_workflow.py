@@ -199,3 +199,21 @@ def test_a_fresh_clone_keeps_the_committed_files_byte_for_byte(tmp_path):
     again = _snakemake(clone, "all", "--forcerun", "figure1", "figure2", "tables", "paper_tables")
     assert again.returncode == 0 and "figure1" in again.stdout + again.stderr, again.stderr[-3000:]
     assert status() == "", "rendering the committed runs again changed these files"
+
+
+def test_what_the_workflow_imports_does_not_load_torch():
+    """Every `algos` module the Snakefile and its rule files import (read off their import lines)
+    imports without torch, so a dry run never pays for loading it."""
+    sources = [REPO / "Snakefile", *sorted((REPO / "rules").glob("*.smk"))]
+    modules = set()
+    for source in sources:
+        for line in source.read_text().splitlines():
+            found = re.match(r"\s*from (algos(?:\.\w+)*) import (.+)", line) or re.match(r"\s*import (algos(?:\.\w+)*)", line)
+            if found:
+                modules.add(found.group(1))
+                if found.group(1) == "algos":  # from algos import study
+                    modules |= {f"algos.{name.split(' as ')[0].strip()}" for name in found.group(2).split(",")}
+    assert {"algos.config", "algos.io", "algos.study"} <= modules
+    code = f"import sys, importlib; [importlib.import_module(m) for m in {sorted(modules)!r}]; print('torch' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                          cwd=REPO).stdout.strip() == "False"
