@@ -68,6 +68,15 @@ class Member(NamedTuple):
     obs_norm: str  # none | expert
 
 
+# Private torch kernels the update uses where this torch has them (chosen at import), each with a
+# public fallback that computes the same step; tests/test_dpig.py runs the update both ways.
+FAST = {
+    "fused_adam": getattr(torch, "_fused_adam_", None),  # RMSprop.step's one-pass kernel
+    "foreach": all(hasattr(torch, f"_foreach_{op}") for op in ("mul_", "addcmul_", "add", "sqrt_", "addcdiv_")),
+    "leaky_relu_backward": getattr(getattr(torch.ops.aten, "leaky_relu_backward", None), "grad_input", None),
+}
+
+
 class RMSprop(torch.optim.Adam):
     """PyTorch's RMSProp step, computed by the fused Adam kernel (one pass over each tensor).
 
@@ -99,7 +108,13 @@ class RMSprop(torch.optim.Adam):
                             ("exp_avg_sq", state["exp_avg_sq"])):
                 tensors[name] += _members(t)
             tensors["step"] += [state["step"]] * len(p)  # held at infinity: one count serves them all
-        torch._fused_adam_(tensors["param"], tensors["grad"], tensors["exp_avg"], tensors["exp_avg_sq"], [],
+        if FAST["fused_adam"] is None:  # public operations, one member's tensor at a time
+            beta2, eps, lr = group["betas"][1], group["eps"], group["lr"]
+            for p, g, s in zip(tensors["param"], tensors["grad"], tensors["exp_avg_sq"]):
+                s.mul_(beta2).addcmul_(g, g, value=1.0 - beta2)
+                p.addcdiv_(g, s.sqrt().add_(eps), value=-lr)
+            return
+        FAST["fused_adam"](tensors["param"], tensors["grad"], tensors["exp_avg"], tensors["exp_avg_sq"], [],
                            tensors["step"], lr=group["lr"], beta1=0.0, beta2=group["betas"][1], weight_decay=0.0,
                            eps=group["eps"], amsgrad=False, maximize=False)
 
@@ -132,11 +147,17 @@ class TFRMSprop(torch.optim.Optimizer):
         (group,) = self.param_groups
         params = group["params"]
         grads, ms = [p.grad for p in params], [self.state[p]["ms"] for p in params]
-        torch._foreach_mul_(ms, group["alpha"])
-        torch._foreach_addcmul_(ms, grads, grads, value=1.0 - group["alpha"])
-        denom = torch._foreach_add(ms, group["eps"])
+        alpha, eps, lr = group["alpha"], group["eps"], group["lr"]
+        if not FAST["foreach"]:  # the same operations, public, one tensor at a time
+            for p, g, m in zip(params, grads, ms):
+                m.mul_(alpha).addcmul_(g, g, value=1.0 - alpha)
+                p.addcdiv_(g, m.add(eps).sqrt_(), value=-lr)
+            return
+        torch._foreach_mul_(ms, alpha)
+        torch._foreach_addcmul_(ms, grads, grads, value=1.0 - alpha)
+        denom = torch._foreach_add(ms, eps)
         torch._foreach_sqrt_(denom)
-        torch._foreach_addcdiv_(params, grads, denom, value=-group["lr"])
+        torch._foreach_addcdiv_(params, grads, denom, value=-lr)
 
 
 OPTIMIZERS = {"rmsprop": RMSprop, "rmsprop_tf": TFRMSprop}
@@ -202,7 +223,7 @@ class StackedMLP(nn.Module):
                 _write_grads(*layers[i], grad, outputs[i])
             grad = _bmm(grad, layers[i][0])
             # outputs[i] = leaky_relu(y) has the sign of y, so the slope is read off the output
-            _leaky_relu_backward(grad, outputs[i], self.slope, True, grad_input=grad)
+            _leaky_relu_backward_(grad, outputs[i], self.slope)
         if weight_grads:
             _write_grads(*layers[0], grad, outputs[0])
         return None if input_cols is None else _bmm(grad, layers[0][0][:, :, input_cols])
@@ -268,7 +289,13 @@ def _write_grads(weight: nn.Parameter, bias: nn.Parameter, grad_out: torch.Tenso
     torch.sum(grad_out, 1, keepdim=True, out=bias.grad)
 
 
-_leaky_relu_backward = torch.ops.aten.leaky_relu_backward.grad_input  # the out= form, used in place
+def _leaky_relu_backward_(grad: torch.Tensor, output: torch.Tensor, slope: float) -> None:
+    """grad <- grad * (1 where output > 0, else slope), in place: the leaky ReLU's backward, read off
+    its output (which has the sign of its input)."""
+    if FAST["leaky_relu_backward"] is None:
+        torch.where(output > 0, grad, grad * slope, out=grad)
+    else:
+        FAST["leaky_relu_backward"](grad, output, slope, True, grad_input=grad)
 
 
 class StackedPolicy(BoundedPolicy):

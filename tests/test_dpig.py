@@ -571,3 +571,26 @@ def test_the_averaged_policy_is_the_bias_corrected_moving_average_of_the_weights
     acting = agent.acting_policy(0)[1].net.state_dict()
     assert not torch.equal(acting["0.weight"], agent.averaged_policy(0, t)[1].net.state_dict()["0.weight"])
     assert agent.averaged_policy(0, 0)[1].net.state_dict()["0.weight"].equal(acting["0.weight"])  # no update yet
+
+
+@pytest.mark.parametrize("optimizer", ["rmsprop", "rmsprop_tf"])
+def test_the_public_fallbacks_of_the_private_kernels_compute_the_same_update(optimizer, monkeypatch):
+    """With none of the private kernels (``algos.dpig.FAST``: the fused Adam step, the foreach
+    operations, the leaky ReLU backward) the update goes through public operations: TensorFlow's
+    RMSProp and the backward give the same bits, PyTorch's RMSProp the same parameters to float
+    rounding (the fused kernel orders its arithmetic otherwise) after 50 updates."""
+    import algos.dpig
+
+    kernels, public_only = dict(algos.dpig.FAST), dict.fromkeys(algos.dpig.FAST)
+    assert all(k is not None and k is not False for k in kernels.values())  # this torch has them all
+    fast, public = make_agent(members=VARIANTS, optimizer=optimizer), make_agent(members=VARIANTS, optimizer=optimizer)
+    for _ in range(50):
+        for agent, chosen in ((fast, kernels), (public, public_only)):
+            monkeypatch.setattr(algos.dpig, "FAST", chosen)
+            agent.update()
+    for name in ("policy", "reward_net", "screening_net"):
+        for a, b in zip(getattr(fast, name).parameters(), getattr(public, name).parameters()):
+            if optimizer == "rmsprop_tf":
+                assert torch.equal(a, b), name
+            else:
+                torch.testing.assert_close(a, b, rtol=1e-4, atol=1e-6)
