@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+import torch.nn.functional as F
 from torch import nn
 
 from algos.experts import rollout_returns
@@ -102,6 +103,53 @@ class ObsNormalizer(nn.Module):
         return (obs - self.mean) / self.std
 
 
+BF16_FLAGS = {"x86_64": ("avx512_bf16", "amx_bf16"), "aarch64": ("bf16",)}  # /proc/cpuinfo flags
+
+
+def bfloat16_missing(device: str, cpuinfo: str | None = None) -> str | None:
+    """None where ``device`` multiplies bfloat16 matrices natively, else what it lacks, in words.
+
+    CPU: an x86 CPU needs AVX512_BF16 or AMX-BF16, an Arm CPU the BF16 extension (the flags of
+    ``/proc/cpuinfo``, or ``cpuinfo``'s text); CUDA: compute capability 8 or newer.
+    """
+    if device == "cuda":
+        return None if torch.cuda.is_bf16_supported(including_emulation=False) else "this GPU has none (compute capability below 8)"
+    import platform
+
+    machine = platform.machine()
+    if cpuinfo is None:
+        try:
+            cpuinfo = Path("/proc/cpuinfo").read_text()
+        except OSError:
+            cpuinfo = ""
+    flags = set(cpuinfo.replace(":", " ").split())
+    wanted = BF16_FLAGS.get(machine, BF16_FLAGS["x86_64"])
+    if flags & set(wanted):
+        return None
+    return f"this CPU ({machine}) has none of the instruction sets {' or '.join(w.upper() for w in wanted)}"
+
+
+class LowpLinear(nn.Linear):
+    """A linear layer whose product takes bfloat16 (or another dtype's) operands and gives float32,
+    the bias added in float32: how a ``common.precision: bfloat16`` run's policy acts."""
+
+    products: torch.dtype = torch.bfloat16
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return F.linear(x.to(self.products), self.weight.to(self.products)).float() + self.bias
+
+
+def lowp_products(module: nn.Module, products: torch.dtype) -> nn.Module:
+    """``module`` with its linear layers' products in ``products`` (unchanged for float32)."""
+    if products == torch.float32:
+        return module
+    for layer in module.modules():
+        if type(layer) is nn.Linear:
+            layer.__class__ = LowpLinear
+            layer.products = products
+    return module
+
+
 def save_deterministic_policy(path: Path, acting: nn.Sequential, hidden: Sequence[int],
                               leaky_slope: float) -> None:
     """Write ``policy.pt`` for an ``ObsNormalizer`` + ``DeterministicPolicy`` pair (DPIG and BC)."""
@@ -120,7 +168,8 @@ def load_deterministic_policy(run_dir: Path, cfg: dict | None = None):
                            DeterministicPolicy(obs_dim, act_dim, saved["hidden"], saved["leaky_slope"],
                                                placeholder, placeholder))
     acting.load_state_dict(saved["policy"])
-    return module_actor(acting.eval())
+    precision = (cfg or {}).get("precision", "float32")
+    return module_actor(lowp_products(acting, {"float32": torch.float32, "bfloat16": torch.bfloat16}[precision]).eval())
 
 
 def module_actor(policy: nn.Module, device: torch.device | None = None):

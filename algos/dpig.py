@@ -38,7 +38,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from algos.common import (BoundedPolicy, DeterministicPolicy, ObsNormalizer, ReplayBuffer, RunLog,
-                          evaluate, load_deterministic_policy, mlp, prr, rng_state,
+                          evaluate, load_deterministic_policy, lowp_products, mlp, prr, rng_state,
                           save_deterministic_policy, set_rng_state)
 from algos.datasets import Dataset
 from algos.io import save_checkpoint
@@ -161,6 +161,7 @@ class TFRMSprop(torch.optim.Optimizer):
 
 
 OPTIMIZERS = {"rmsprop": RMSprop, "rmsprop_tf": TFRMSprop}
+PRODUCTS = {"float32": torch.float32, "bfloat16": torch.bfloat16}  # common.precision -> the products' dtype
 
 
 def _rmsprop(params, cfg: dict) -> torch.optim.Optimizer:
@@ -180,7 +181,7 @@ class StackedMLP(nn.Module):
     ``tests/test_dpig.py`` checks both passes against autograd.
     """
 
-    def __init__(self, nets: Sequence[nn.Sequential], leaky_slope: float):
+    def __init__(self, nets: Sequence[nn.Sequential], leaky_slope: float, products: torch.dtype = torch.float32):
         super().__init__()
         linears = [[m for m in net if isinstance(m, nn.Linear)] for net in nets]
         stacked = []
@@ -191,11 +192,34 @@ class StackedMLP(nn.Module):
         self.layers = tuple(zip(self.params[0::2], self.params[1::2]))  # (weight, bias) per layer
         self.slope = leaky_slope
         self._template = (copy.deepcopy(nets[0]),)  # a tuple: not a submodule
+        # bfloat16: the products' operands are bfloat16 (float32 accumulation), from copies of the
+        # float32 weights made once per optimiser step (refresh); everything else stays float32
+        self.products, self.lowp = products, []
+        self.refresh()
+
+    @torch.no_grad()
+    def refresh(self) -> None:
+        """Remake the bfloat16 copies of the weights after they changed (a step, a load, a new batch)."""
+        self.lowp = [w.to(self.products) for w, _ in self.layers] if self.products != torch.float32 else []
+
+    def _weight(self, i: int) -> torch.Tensor:
+        """Layer i's weight as its products take it."""
+        return self.lowp[i] if self.lowp else self.layers[i][0]
+
+    def _mm(self, a: torch.Tensor, b: torch.Tensor, out: torch.Tensor | None = None) -> torch.Tensor:
+        """``_bmm(a, b)`` of float32 ``a`` and ``b`` in the products' dtype, as float32."""
+        if not self.lowp:
+            return _bmm(a, b, out=out)
+        y = _bmm(a.to(self.products), b.to(self.products)).float()
+        return y if out is None else out.copy_(y)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         layers = self.layers
         for i, (weight, bias) in enumerate(layers):
-            x = _bmm(x, weight.mT, bias)
+            if self.lowp:  # through autograd with the bfloat16 copy (_LowpProduct)
+                x = _LowpProduct.apply(x, weight, self.lowp[i]) + bias
+            else:
+                x = _bmm(x, weight.mT, bias)
             if i < len(layers) - 1:
                 x = F.leaky_relu(x, self.slope)
         return x
@@ -205,7 +229,7 @@ class StackedMLP(nn.Module):
         """The input (K, rows, in) and each layer's output; the last is the logit, (K, rows, 1)."""
         outputs, layers = [x], self.layers
         for i, (weight, bias) in enumerate(layers):
-            y = _bmm(outputs[-1], weight.mT).add_(bias)  # no bias copy, as baddbmm makes
+            y = self._mm(outputs[-1], self._weight(i).mT).add_(bias)  # no bias copy, as baddbmm makes
             outputs.append(F.leaky_relu_(y, self.slope) if i < len(layers) - 1 else y)
         return outputs
 
@@ -220,13 +244,22 @@ class StackedMLP(nn.Module):
         grad, layers = grad_logit, self.layers
         for i in range(len(layers) - 1, 0, -1):
             if weight_grads:
-                _write_grads(*layers[i], grad, outputs[i])
-            grad = _bmm(grad, layers[i][0])
+                self._write_grads(i, grad, outputs[i])
+            grad = self._mm(grad, self._weight(i))
             # outputs[i] = leaky_relu(y) has the sign of y, so the slope is read off the output
             _leaky_relu_backward_(grad, outputs[i], self.slope)
         if weight_grads:
-            _write_grads(*layers[0], grad, outputs[0])
-        return None if input_cols is None else _bmm(grad, layers[0][0][:, :, input_cols])
+            self._write_grads(0, grad, outputs[0])
+        return None if input_cols is None else self._mm(grad, self._weight(0)[:, :, input_cols])
+
+    def _write_grads(self, i: int, grad_out: torch.Tensor, x: torch.Tensor) -> None:
+        """Layer i's weight and bias gradients into their ``.grad``, from its output gradient and input."""
+        weight, bias = self.layers[i]
+        for p in (weight, bias):
+            if p.grad is None:  # first use, or after a change of the batch (which drops .grad)
+                p.grad = torch.empty_like(p)
+        self._mm(grad_out.mT, x, out=weight.grad)
+        torch.sum(grad_out, 1, keepdim=True, out=bias.grad)
 
     def member(self, k: int, params: Sequence[torch.Tensor] | None = None) -> nn.Sequential:
         """Member k's perceptron as an ``mlp`` (a copy), with ``params`` (stacked as ``self.params``)
@@ -243,6 +276,24 @@ class StackedMLP(nn.Module):
         for i, (weight, bias) in enumerate(self.layers):
             weight[k] = state[f"{2 * i}.weight"]
             bias[k, 0] = state[f"{2 * i}.bias"]
+        self.refresh()
+
+
+class _LowpProduct(torch.autograd.Function):
+    """x @ W^T for stacked x (K, rows, in) and W (K, out, in), computed from W's bfloat16 copy, with the
+    gradients in x and in the float32 W (its products in bfloat16 as well)."""
+
+    @staticmethod
+    def forward(ctx, x: torch.Tensor, weight: torch.Tensor, lowp: torch.Tensor) -> torch.Tensor:
+        x_lowp = x.to(lowp.dtype)
+        ctx.save_for_backward(x_lowp, lowp)
+        return _bmm(x_lowp, lowp.mT).float()
+
+    @staticmethod
+    def backward(ctx, grad: torch.Tensor):
+        x_lowp, lowp = ctx.saved_tensors
+        grad_lowp = grad.to(lowp.dtype)
+        return _bmm(grad_lowp, lowp).float(), _bmm(grad_lowp.mT, x_lowp).float(), None
 
 
 LANES = 64  # a multiple of every vector loop's width (AVX-512: 2 x 16 floats)
@@ -281,14 +332,6 @@ def _bmm(a: torch.Tensor, b: torch.Tensor, bias: torch.Tensor | None = None,
     return torch.bmm(a, b, out=out)
 
 
-def _write_grads(weight: nn.Parameter, bias: nn.Parameter, grad_out: torch.Tensor, x: torch.Tensor) -> None:
-    for p in (weight, bias):
-        if p.grad is None:  # first use, or after a change of the batch (which drops .grad)
-            p.grad = torch.empty_like(p)
-    _bmm(grad_out.mT, x, out=weight.grad)
-    torch.sum(grad_out, 1, keepdim=True, out=bias.grad)
-
-
 def _leaky_relu_backward_(grad: torch.Tensor, output: torch.Tensor, slope: float) -> None:
     """grad <- grad * (1 where output > 0, else slope), in place: the leaky ReLU's backward, read off
     its output (which has the sign of its input)."""
@@ -302,9 +345,9 @@ class StackedPolicy(BoundedPolicy):
     """K DPNs of one shape: states (K, rows, obs_dim) -> actions (K, rows, act_dim)."""
 
     def __init__(self, policies: Sequence[DeterministicPolicy], leaky_slope: float, low: np.ndarray,
-                 high: np.ndarray):
+                 high: np.ndarray, products: torch.dtype = torch.float32):
         super().__init__(low, high)
-        self.net = StackedMLP([p.net for p in policies], leaky_slope)
+        self.net = StackedMLP([p.net for p in policies], leaky_slope, products)
         self._template = (copy.deepcopy(policies[0]),)  # a tuple: not a submodule
 
     def forward(self, states: torch.Tensor) -> torch.Tensor:
@@ -361,12 +404,15 @@ class DPIG:
     :param expert_states: B_E's states, raw, (n_E, obs_dim).
     :param expert_actions: B_E's actions, (n_E, act_dim).
     :param capacity: replay buffer size (the config's buffer_size, or fewer if the run is shorter).
+    :param precision: the matrix products' (``common.precision``): float32, or bfloat16 operands with
+        float32 accumulation (weights, optimiser state, losses and the rest stay float32).
     """
 
     def __init__(self, cfg: dict, members: Sequence[Member], task: str, expert_states: np.ndarray,
-                 expert_actions: np.ndarray, capacity: int, device: torch.device):
+                 expert_actions: np.ndarray, capacity: int, device: torch.device, precision: str = "float32"):
         spec = get_task(task)
         self.cfg, self.members, self.device = cfg, list(members), device
+        self.products = PRODUCTS[precision]
         slope = cfg["leaky_slope"]
         policies, reward_nets, screening_nets = [], [], []
         for m in self.members:
@@ -375,9 +421,10 @@ class DPIG:
                                                 spec.action_low, spec.action_high))
             reward_nets.append(mlp(spec.obs_dim + spec.act_dim, cfg["reward_hidden"], 1, slope))
             screening_nets.append(mlp(spec.obs_dim, cfg["screening_hidden"], 1, slope))
-        self.policy = StackedPolicy(policies, slope, spec.action_low, spec.action_high).to(device)
-        self.reward_net = StackedMLP(reward_nets, slope).to(device)
-        self.screening_net = StackedMLP(screening_nets, slope).to(device)
+        self.policy = StackedPolicy(policies, slope, spec.action_low, spec.action_high, self.products).to(device)
+        self.reward_net = StackedMLP(reward_nets, slope, self.products).to(device)
+        self.screening_net = StackedMLP(screening_nets, slope, self.products).to(device)
+        self._refresh(self.policy.net, self.reward_net, self.screening_net)
         self.policy_opt = _rmsprop(self.policy.parameters(), cfg)
         self.reward_opt = _rmsprop(self.reward_net.parameters(), cfg)
         self.screening_opt = _rmsprop(self.screening_net.parameters(), cfg)
@@ -397,6 +444,11 @@ class DPIG:
         n = cfg["batch_size"]  # -1 on the n expert rows, +1 on the n learner rows of the R and V steps
         self.label_sign = torch.cat([-torch.ones(n, 1), torch.ones(n, 1)])[None].to(device)
         self._member_masks()
+
+    @staticmethod
+    def _refresh(*nets: StackedMLP) -> None:
+        for net in nets:
+            net.refresh()
 
     def _member_masks(self) -> None:
         """The per-member tensors that follow from ``members`` (rebuilt when the batch changes)."""
@@ -422,6 +474,7 @@ class DPIG:
                             state[name] = t[members]
                     p.data, p.grad = p.data[members], None
             self.policy_avg = [a[members] for a in self.policy_avg]
+        self._refresh(self.policy.net, self.reward_net, self.screening_net)
         self.buffer.keep(members)
         self.expert_states = self.expert_states[members]
         for name in ("members", "normalizers", "generators"):
@@ -436,8 +489,9 @@ class DPIG:
         return states, self.policy(states[:, None])[:, 0]
 
     def acting_policy(self, k: int) -> nn.Module:
-        """Member k's raw observation -> action: its normaliser followed by its policy (what is saved)."""
-        return nn.Sequential(self.normalizers[k], self.policy.member(k))
+        """Member k's raw observation -> action: its normaliser followed by its policy (what is saved),
+        its products in the training's precision."""
+        return nn.Sequential(self.normalizers[k], lowp_products(self.policy.member(k), self.products))
 
     @torch.no_grad()
     def averaged_policy(self, k: int, updates: int) -> nn.Module:
@@ -447,7 +501,8 @@ class DPIG:
         if updates == 0:
             return self.acting_policy(k)
         correction = 1.0 - self.avg_decay ** updates
-        return nn.Sequential(self.normalizers[k], self.policy.member(k, [a / correction for a in self.policy_avg]))
+        averaged = self.policy.member(k, [a / correction for a in self.policy_avg])
+        return nn.Sequential(self.normalizers[k], lowp_products(averaged, self.products))
 
     @torch.no_grad()
     def _average_policy(self) -> None:
@@ -514,6 +569,7 @@ class DPIG:
         screening_loss = self._discriminator_grads(self.screening_net, torch.cat([s_e, s_b], 1))
         self.reward_opt.step()
         self.screening_opt.step()
+        self._refresh(self.reward_net, self.screening_net)
         # Lines 16-18: DPIG with the updated R and V (Eq. 11).
         s_k = self.policy_states(draws["i_k"])
         v = self.ssf_weight(s_k)
@@ -522,6 +578,7 @@ class DPIG:
         self.policy_opt.zero_grad(set_to_none=True)
         action.backward(grad_action)  # the chain rule of line 18 into the policy's parameters
         self.policy_opt.step()
+        self._refresh(self.policy.net)
         if self.avg_decay:
             self._average_policy()
         return torch.stack([reward_loss, screening_loss, policy_loss, v.mean(1)], 1)
@@ -595,7 +652,8 @@ def build_agent(cfgs: Sequence[dict], dataset: Dataset) -> DPIG:
     d = cfg["dpig"]
     members = [Member(c["algo"], c["seed"], c["dpig"]["obs_norm"]) for c in cfgs]
     return DPIG(d, members, cfg["task"], expert_states, expert_actions,
-                min(d["buffer_size"], max_interactions(cfg)), torch.device(cfg["device"]))
+                min(d["buffer_size"], max_interactions(cfg)), torch.device(cfg["device"]),
+                cfg.get("precision", "float32"))
 
 
 class SharedClock:

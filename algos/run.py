@@ -17,7 +17,7 @@ import pandas as pd
 import torch
 import yaml
 
-from algos.common import float_mode, prr
+from algos.common import bfloat16_missing, float_mode, prr
 from algos.config import SECTION, ConfigError, run_config
 from algos.datasets import load_dataset
 from algos.experts import read_performance, rollout_returns
@@ -25,6 +25,7 @@ from algos.io import atomic_write_text, dataset_file
 from algos.methods import METHODS
 
 NOT_COMPARED = ("threads", "batch")  # may differ between a run and its resumption
+LATER_KEYS = {"precision": "float32"}  # keys added since runs were first written, as those runs had them
 BATCH_MAY_DIFFER = ("algo", "seed", "dpig.obs_norm")  # what the members of a batch may differ in
 # A finished member's log.csv, copied when another member of its batch diverged: Snakemake deletes a
 # failed job's outputs, and the rerun restores the copy instead of training the member again.
@@ -49,7 +50,7 @@ def run_dataset(cfg: dict):
 
 
 def _check_same_config(path: Path, cfg: dict) -> None:
-    old = yaml.safe_load(path.read_text())
+    old = {**LATER_KEYS, **yaml.safe_load(path.read_text())}
     strip = lambda c: {k: v for k, v in c.items() if k not in NOT_COMPARED}  # noqa: E731
     if strip(old) != strip(cfg):
         changed = sorted(k for k in set(old) | set(cfg) if k not in NOT_COMPARED and old.get(k) != cfg.get(k))
@@ -71,6 +72,23 @@ def _flat(tree: dict, prefix: str = "") -> dict:
         else:
             flat[f"{prefix}{key}"] = value
     return flat
+
+
+def check_precision(cfg: dict) -> None:
+    """Refuse ``common.precision: bfloat16`` where it is not implemented or the hardware has no native
+    bfloat16 products (emulated, they would be slower than float32), naming what is missing."""
+    if cfg.get("precision", "float32") != "bfloat16":
+        return
+    if SECTION[cfg["algo"]] != "dpig":
+        raise ConfigError(f"common.precision: bfloat16 is implemented for the Ours family (ours, ours_nossf, "
+                          f"ours_int) only, not {cfg['algo']}; use --set common.precision=float32")
+    if cfg["dpig"]["reward_grad_penalty"] > 0:
+        raise ConfigError("common.precision: bfloat16 with dpig.reward_grad_penalty > 0: the penalty's double "
+                          "backward is float32 only; use --set common.precision=float32")
+    missing = bfloat16_missing(cfg["device"])
+    if missing:
+        raise ConfigError(f"common.precision: bfloat16 needs native bfloat16 matrix products, and {missing}; "
+                          f"use --set common.precision=float32")
 
 
 def check_batchable(cfgs: list[dict]) -> None:
@@ -125,6 +143,7 @@ def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
         if experts_root is not None:
             cfg["experts_root"] = str(experts_root)
         cfg["threads"] = threads
+        check_precision(cfg)
         if cfg["demos"].startswith(MINARI):  # the dataset's bytes, so that a resume refuses another one
             from algos.minari_io import minari_hash
 

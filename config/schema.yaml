@@ -57,7 +57,7 @@ properties:
   common:
     type: object
     additionalProperties: false
-    required: [eval_every, eval_episodes, eval_seed, device, flush_denormal, demos]
+    required: [eval_every, eval_episodes, eval_seed, device, flush_denormal, demos, precision]
     properties:
       eval_every: {$ref: "#/definitions/posint", description: "interactions between evaluations"}
       eval_episodes: {$ref: "#/definitions/posint"}
@@ -68,6 +68,13 @@ properties:
         description: >-
           treat float32 values below 1.2e-38 as 0 in training (torch.set_flush_denormal); on CPUs,
           arithmetic on such values is many times slower, and DPIG's nets produce them
+      precision:
+        enum: [float32, bfloat16]
+        description: >-
+          the Ours family's matrix products (forward and backward of R, V and the policy, and the
+          policy's acting and evaluation): float32, or bfloat16 operands with float32 accumulation
+          (weights, optimiser state, losses, sigmoids and the SSF weight stay float32). bfloat16 needs
+          native bfloat16 products (x86: AVX512_BF16 or AMX-BF16; Arm: BF16; CUDA: compute capability 8)
       demos:
         oneOf: [{enum: [deterministic, stochastic]}, {type: string, pattern: "^minari:.+"}]
         description: >-

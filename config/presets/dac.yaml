@@ -21,6 +21,7 @@ common:
   eval_seed: 900000
   device: cpu
   flush_denormal: true
+  precision: float32
   demos: deterministic
 dac:
   # Sources: [paper] Kostrikov et al. 2019; [code] the authors' public code (google-research, dac/:

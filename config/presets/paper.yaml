@@ -24,6 +24,7 @@ common:
   eval_seed: 900000
   device: cpu
   flush_denormal: true
+  precision: float32
   demos: deterministic
 dpig:
   policy_hidden: [100, 100]
