@@ -192,32 +192,27 @@ class StackedMLP(nn.Module):
         self.layers = tuple(zip(self.params[0::2], self.params[1::2]))  # (weight, bias) per layer
         self.slope = leaky_slope
         self._template = (copy.deepcopy(nets[0]),)  # a tuple: not a submodule
-        # bfloat16: the products' operands are bfloat16 (float32 accumulation), from copies of the
-        # float32 weights made once per optimiser step (refresh); everything else stays float32
+        # bfloat16: R's and V's passes keep their activations and gradients in bfloat16 (products with
+        # float32 accumulation), from bfloat16 copies of the float32 weights and biases made once per
+        # optimiser step (refresh); their logits, and every parameter and its gradient, are float32
         self.products, self.lowp = products, []
         self.refresh()
 
     @torch.no_grad()
     def refresh(self) -> None:
         """Remake the bfloat16 copies of the weights after they changed (a step, a load, a new batch)."""
-        self.lowp = [w.to(self.products) for w, _ in self.layers] if self.products != torch.float32 else []
+        self.lowp = ([(w.to(self.products), b.to(self.products)) for w, b in self.layers]
+                     if self.products != torch.float32 else [])
 
-    def _weight(self, i: int) -> torch.Tensor:
-        """Layer i's weight as its products take it."""
-        return self.lowp[i] if self.lowp else self.layers[i][0]
-
-    def _mm(self, a: torch.Tensor, b: torch.Tensor, out: torch.Tensor | None = None) -> torch.Tensor:
-        """``_bmm(a, b)`` of float32 ``a`` and ``b`` in the products' dtype, as float32."""
-        if not self.lowp:
-            return _bmm(a, b, out=out)
-        y = _bmm(a.to(self.products), b.to(self.products)).float()
-        return y if out is None else out.copy_(y)
+    def _layer(self, i: int) -> tuple[torch.Tensor, torch.Tensor]:
+        """Layer i's weight and bias as its passes take them."""
+        return self.lowp[i] if self.lowp else self.layers[i]
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         layers = self.layers
         for i, (weight, bias) in enumerate(layers):
             if self.lowp:  # through autograd with the bfloat16 copy (_LowpProduct)
-                x = _LowpProduct.apply(x, weight, self.lowp[i]) + bias
+                x = _LowpProduct.apply(x, weight, self.lowp[i][0]) + bias
             else:
                 x = _bmm(x, weight.mT, bias)
             if i < len(layers) - 1:
@@ -226,11 +221,13 @@ class StackedMLP(nn.Module):
 
     @torch.no_grad()
     def logit_forward(self, x: torch.Tensor) -> list[torch.Tensor]:
-        """The input (K, rows, in) and each layer's output; the last is the logit, (K, rows, 1)."""
-        outputs, layers = [x], self.layers
-        for i, (weight, bias) in enumerate(layers):
-            y = self._mm(outputs[-1], self._weight(i).mT).add_(bias)  # no bias copy, as baddbmm makes
-            outputs.append(F.leaky_relu_(y, self.slope) if i < len(layers) - 1 else y)
+        """The input (K, rows, in) and each layer's output, in the passes' dtype; the last is the
+        logit, (K, rows, 1), float32."""
+        outputs, n = [x.to(self.products) if self.lowp else x], len(self.layers)
+        for i in range(n):
+            weight, bias = self._layer(i)
+            y = _bmm(outputs[-1], weight.mT).add_(bias)  # no bias copy, as baddbmm makes
+            outputs.append(F.leaky_relu_(y, self.slope) if i < n - 1 else y.to(self.layers[i][0].dtype))
         return outputs
 
     @torch.no_grad()
@@ -238,28 +235,36 @@ class StackedMLP(nn.Module):
                        input_cols: slice | None = None) -> torch.Tensor | None:
         """Backpropagate ``grad_logit`` (K, rows, 1) through the pass that gave ``outputs``.
 
-        :param weight_grads: overwrite each parameter's ``.grad`` with its gradient.
-        :param input_cols: return the gradient in these columns of the input, (K, rows, len); else None.
+        :param weight_grads: overwrite each parameter's ``.grad`` with its gradient (float32).
+        :param input_cols: return the gradient in these columns of the input, (K, rows, len), float32;
+            else None.
         """
-        grad, layers = grad_logit, self.layers
-        for i in range(len(layers) - 1, 0, -1):
+        grad = grad_logit.to(self.products) if self.lowp else grad_logit
+        for i in range(len(self.layers) - 1, 0, -1):
             if weight_grads:
                 self._write_grads(i, grad, outputs[i])
-            grad = self._mm(grad, self._weight(i))
+            grad = _bmm(grad, self._layer(i)[0])
             # outputs[i] = leaky_relu(y) has the sign of y, so the slope is read off the output
             _leaky_relu_backward_(grad, outputs[i], self.slope)
         if weight_grads:
             self._write_grads(0, grad, outputs[0])
-        return None if input_cols is None else self._mm(grad, self._weight(0)[:, :, input_cols])
+        if input_cols is None:
+            return None
+        return _bmm(grad, self._layer(0)[0][:, :, input_cols]).to(self.layers[0][0].dtype)
 
     def _write_grads(self, i: int, grad_out: torch.Tensor, x: torch.Tensor) -> None:
-        """Layer i's weight and bias gradients into their ``.grad``, from its output gradient and input."""
+        """Layer i's weight and bias gradients into their (float32) ``.grad``, from its output gradient
+        and input."""
         weight, bias = self.layers[i]
         for p in (weight, bias):
             if p.grad is None:  # first use, or after a change of the batch (which drops .grad)
                 p.grad = torch.empty_like(p)
-        self._mm(grad_out.mT, x, out=weight.grad)
-        torch.sum(grad_out, 1, keepdim=True, out=bias.grad)
+        if self.lowp:
+            weight.grad.copy_(_bmm(grad_out.mT, x))
+            bias.grad.copy_(torch.sum(grad_out, 1, keepdim=True, dtype=torch.float32))
+        else:
+            _bmm(grad_out.mT, x, out=weight.grad)
+            torch.sum(grad_out, 1, keepdim=True, out=bias.grad)
 
     def member(self, k: int, params: Sequence[torch.Tensor] | None = None) -> nn.Sequential:
         """Member k's perceptron as an ``mlp`` (a copy), with ``params`` (stacked as ``self.params``)

@@ -12,7 +12,7 @@ ratio (robust to a shared machine's drift), the rates are the best round's.
 
     python -m benchmarks.bench_batched [--ks 1,3,9,27] [--widths laptop,paper] [--threads 1,2]
         [--interactions 300] [--paper-interactions 100] [--singles 3] [--rounds 2] [--device cpu]
-        [--breakdown]
+        [--precision float32|bfloat16|float32,bfloat16] [--breakdown]
 
 ``--breakdown`` also times, for each K, the three parts of a batch's training step apart: the
 update of all members (the kernels), the policies' act (observations to the device, the forward,
@@ -53,9 +53,10 @@ class SyntheticDataset:
 PERFORMANCE = {"random": {"mean": 0.0}, "expert": {"mean": 1.0}}
 
 
-def configs(preset: str, k: int, interactions: int, device: str) -> list[dict]:
+def configs(preset: str, k: int, interactions: int, device: str, precision: str = "float32") -> list[dict]:
     overrides = [f"dpig.max_interactions={interactions}", f"common.eval_every={interactions}",
-                 "common.eval_episodes=1", "dpig.checkpoint_every=1000000000", f"common.device={device}"]
+                 "common.eval_episodes=1", "dpig.checkpoint_every=1000000000", f"common.device={device}",
+                 f"common.precision={precision}"]
     return [run_config(preset, VARIANTS[i % 3], TASK, 4, i // 3, overrides) for i in range(k)]
 
 
@@ -70,9 +71,11 @@ def training_seconds(cfgs: list[dict]) -> float:
         return float(pd.read_csv(dirs[0] / "log.csv")["wall_time_s"].iloc[-1])
 
 
-def measure(preset: str, k: int, interactions: int, singles: int, rounds: int, device: str) -> dict:
-    cfgs = configs(preset, k, interactions, device)
-    alone = cfgs[:min(singles, k)]
+def measure(preset: str, k: int, interactions: int, singles: int, rounds: int, device: str,
+            precision: str = "float32") -> dict:
+    """The batch (in ``precision``) against float32 single runs, interleaved round by round."""
+    cfgs = configs(preset, k, interactions, device, precision)
+    alone = configs(preset, k, interactions, device)[:min(singles, k)]
     batch_rates, single_rates = [], []
     for _ in range(rounds):
         batch_rates.append(k * interactions / training_seconds(cfgs))
@@ -122,13 +125,18 @@ def main() -> None:
     parser.add_argument("--singles", type=int, default=3, help="single runs timed per K (the batch's first members)")
     parser.add_argument("--rounds", type=int, default=2)
     parser.add_argument("--device", default="cpu", help="cpu or cuda (the environments stay on the CPU)")
+    parser.add_argument("--precision", default="float32",
+                        help="the batches' products: float32, bfloat16, or both (float32,bfloat16); the single "
+                             "runs they are compared with are float32")
     parser.add_argument("--breakdown", action="store_true",
                         help="also time the update, act and environment steps of each K apart")
     args = parser.parse_args()
     ks = [int(k) for k in args.ks.split(",")]
     print(f"device {args.device}, torch {torch.__version__}, Hopper, {args.rounds} rounds; "
           f"interactions/s of training (env steps + updates, evaluation excluded)")
-    print(f"{'widths':<8}{'threads':>8}{'K':>5}{'batch int/s':>13}{'single int/s':>14}{'x single':>10}")
+    precisions = args.precision.split(",")
+    print(f"{'widths':<8}{'batch':>9}{'threads':>8}{'K':>5}{'batch int/s':>13}{'fp32 single int/s':>19}"
+          f"{'x single':>10}")
     results = {}
     training_seconds(configs("smoke", 1, 20, args.device))  # warm-up: first calls, allocations
     for preset in args.widths.split(","):
@@ -136,9 +144,11 @@ def main() -> None:
         for threads in (int(t) for t in args.threads.split(",")):
             torch.set_num_threads(threads)
             for k in ks:
-                results[preset, threads, k] = r = measure(preset, k, n, args.singles, args.rounds, args.device)
-                print(f"{preset:<8}{threads:>8}{k:>5}{r['batch']:>13.1f}{r['single']:>14.1f}{r['ratio']:>10.2f}",
-                      flush=True)
+                for precision in precisions:
+                    results[preset, threads, k, precision] = r = measure(preset, k, n, args.singles, args.rounds,
+                                                                         args.device, precision)
+                    print(f"{preset:<8}{precision:>9}{threads:>8}{k:>5}{r['batch']:>13.1f}{r['single']:>19.1f}"
+                          f"{r['ratio']:>10.2f}", flush=True)
     print("(x single: median over rounds of the round's batch rate / single-run rate)")
     if args.breakdown:
         print("\nms per batch step: update (kernels), act (transfers and the policies), env (K CPU steps); "
@@ -153,10 +163,14 @@ def main() -> None:
                     print(f"{preset:<8}{threads:>8}{k:>5}{b['update']:>9.2f}{b['act']:>8.2f}{b['env']:>8.2f}"
                           f"{k / sum(b.values()) * 1000:>13.1f}", flush=True)
     for (preset, threads, k), target in ((("laptop", 1, 9), 2.5), (("paper", 1, max(ks)), 1.0)):
-        if (preset, threads, k) in results:
-            ratio = results[preset, threads, k]["ratio"]
+        if (preset, threads, k, "float32") in results:
+            ratio = results[preset, threads, k, "float32"]["ratio"]
             print(f"headline: {preset} widths, K = {k}, {threads} thread: {ratio:.2f}x the single runs' "
                   f"aggregate rate (target {target}x: {'met' if ratio >= target else 'not met'})")
+    if ("laptop", 1, 9, "bfloat16") in results:
+        ratio = results["laptop", 1, 9, "bfloat16"]["ratio"]
+        print(f"bfloat16 batch over float32 single runs (laptop widths, K = 9, 1 thread): {ratio:.2f}x "
+              f"(target 2.5x: {'met' if ratio >= 2.5 else 'not met'})")
 
 
 if __name__ == "__main__":

@@ -9,7 +9,13 @@ The row "all nets 2x8" is the same update with tiny nets: its time is the fixed 
 Then (CPU, one thread), at the paper's widths, where the time of one update goes (torch.profiler's self CPU time):
 the matrix products as they run inside the update, the optimiser kernels, and everything else.
 
+With ``--precision float32,bfloat16``, for the paper's and the laptop's widths, float32 and bfloat16
+products side by side in interleaved rounds: ms per update, the bfloat16 floor (every product of one
+update timed alone with bfloat16 operands), the utilisation of that floor, where a bfloat16 update's
+time goes, and the headline ``bfloat16 over float32 (paper widths, 1 thread): N.NNx``.
+
     python -m benchmarks.bench_dpig_update [--threads 1] [--device cpu] [--repeats 30] [--rounds 5]
+        [--precision float32|float32,bfloat16]
 """
 
 from __future__ import annotations
@@ -26,7 +32,8 @@ from algos.dpig import DPIG, Member
 from tests.plain_dpig import plain_copy, plain_update
 
 
-def make_agent(preset: str, task: str, device: str, hidden: list[int] | None = None) -> DPIG:
+def make_agent(preset: str, task: str, device: str, hidden: list[int] | None = None,
+               precision: str = "float32") -> DPIG:
     """``ours`` with ``preset``'s settings (or every net ``hidden`` wide) and full buffers."""
     cfg = run_config(preset, "ours", task, 4, 0)["dpig"]
     if hidden:
@@ -37,7 +44,8 @@ def make_agent(preset: str, task: str, device: str, hidden: list[int] | None = N
     spec = get_task(task)
     states = rng.normal(size=(4000, spec.obs_dim)).astype(np.float32)
     actions = np.tanh(rng.normal(size=(4000, spec.act_dim))).astype(np.float32)
-    agent = DPIG(cfg, [Member("ours", 0, cfg["obs_norm"])], task, states, actions, 10000, torch.device(device))
+    agent = DPIG(cfg, [Member("ours", 0, cfg["obs_norm"])], task, states, actions, 10000, torch.device(device),
+                 precision)
     for s in rng.normal(size=(5000, spec.obs_dim)).astype(np.float32):
         agent.buffer.add(torch.as_tensor(s, device=device)[None], torch.zeros(1, spec.act_dim, device=device))
     return agent
@@ -81,11 +89,11 @@ def time_it(fn, repeats: int, device: str) -> float:
     return (time.perf_counter() - t0) / repeats
 
 
-def floor_time(shapes, repeats: int, device: str) -> float:
-    """The sum over the update's products of each product's own measured time."""
+def floor_time(shapes, repeats: int, device: str, dtype: torch.dtype = torch.float32) -> float:
+    """The sum over the update's products of each product's own measured time (operands in ``dtype``)."""
     total = 0.0
     for m, k, n in shapes:
-        a, b = torch.randn(m, k, device=device), torch.randn(k, n, device=device)
+        a, b = torch.randn(m, k, device=device, dtype=dtype), torch.randn(k, n, device=device, dtype=dtype)
         total += time_it(lambda a=a, b=b: a @ b, repeats, device)
     return total
 
@@ -107,6 +115,7 @@ def measure(agent: DPIG, rounds: int, repeats: int, device: str) -> dict[str, fl
 
 
 PRODUCTS = ("aten::mm", "aten::addmm", "aten::bmm", "aten::baddbmm")
+CASTS = ("aten::to", "aten::_to_copy", "aten::copy_")  # bfloat16: the operands' casts
 OPTIMISER = ("aten::_fused_adam_",)
 
 
@@ -126,9 +135,35 @@ def breakdown(agent: DPIG, updates: int) -> dict[str, float]:
     self_s = {e.key: e.self_cpu_time_total / 1e6 / updates for e in prof.key_averages()}
     products = sum(t for k, t in self_s.items() if k in PRODUCTS)
     optimiser = sum(t for k, t in self_s.items() if k in OPTIMISER)
+    casts = sum(t for k, t in self_s.items() if k in CASTS)
     total = sum(self_s.values())
     return {"matrix products (in the update)": products, "optimiser kernels": optimiser,
-            "everything else": total - products - optimiser, "profiled total": total}
+            "casts and copies": casts, "everything else": total - products - optimiser - casts,
+            "profiled total": total}
+
+
+def compare_precisions(rounds: int, repeats: int, device: str, threads: int) -> None:
+    """float32 against bfloat16 updates, interleaved, at the paper's and the laptop's widths."""
+    print(f"\n{'widths':<22}{'fp32 ms':>9}{'bf16 ms':>9}{'bf16 floor':>11}{'bf16 util':>10}{'bf16/fp32':>10}")
+    agents = {}
+    for preset, label in (("paper", "paper (RN/SSN 2x1000)"), ("laptop", "laptop (RN/SSN 2x256)")):
+        fp32, bf16 = (make_agent(preset, "hopper", device, precision=p) for p in ("float32", "bfloat16"))
+        agents[preset] = bf16
+        shapes = gemm_shapes(fp32)
+        rows = [(time_it(fp32.update, repeats, device), time_it(bf16.update, repeats, device),
+                 floor_time(shapes, repeats, device, torch.bfloat16)) for _ in range(rounds)]
+        t32, t16, floor = (min(c) for c in zip(*rows))
+        speedup = statistics.median(a / b for a, b, _ in rows)
+        util = statistics.median(f / b for _, b, f in rows)
+        print(f"{label:<22}{t32 * 1e3:9.2f}{t16 * 1e3:9.2f}{floor * 1e3:11.2f}{util:10.2f}{speedup:9.2f}x")
+        if preset == "paper":
+            headline = speedup
+    print("(ms: best round; util and the ratio: median over rounds of each round's own)")
+    if device == "cpu" and threads == 1:
+        print("\nwhere one bfloat16 update's time goes at the paper's widths (profiled)")
+        for name, seconds in breakdown(agents["paper"], 4 * repeats).items():
+            print(f"  {name:<34}{seconds * 1e3:8.2f} ms")
+    print(f"\nbfloat16 over float32 (paper widths, {threads} thread{'s' * (threads > 1)}): {headline:.2f}x")
 
 
 def main() -> None:
@@ -137,6 +172,8 @@ def main() -> None:
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--repeats", type=int, default=30, help="calls per timed block")
     parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds: best time, median ratio")
+    parser.add_argument("--precision", default="float32",
+                        help="float32, or float32,bfloat16 to time bfloat16 products beside float32 ones")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     print(f"device {args.device}, torch threads {args.threads}, torch {torch.__version__}")
@@ -165,6 +202,8 @@ def main() -> None:
         print(f"  {'an update of 2x8 nets (fixed cost)':<34}{times['tiny']['fast'] * 1e3:8.2f} ms")
     print(f"\nheadline (paper widths): utilisation {paper['util']:.0%} of the FLOP floor, "
           f"{paper['x_plain']:.2f}x the plain Algorithm 1, {1 / paper['fast']:.1f} updates/s")
+    if "bfloat16" in args.precision.split(","):
+        compare_precisions(args.rounds, args.repeats, args.device, args.threads)
 
 
 if __name__ == "__main__":

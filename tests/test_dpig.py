@@ -623,7 +623,7 @@ def test_a_bfloat16_update_takes_the_float32_updates_step():
         steps = [torch.cat([p.detach().flatten() for p in getattr(a, n).parameters()]) - before[n] for a in (fp32, bf16)]
         assert (torch.sign(steps[0]) == torch.sign(steps[1])).float().mean() >= 0.98, n
         assert (steps[0] - steps[1]).abs().sum() / steps[0].abs().sum() < 0.03, n
-    assert bf16.reward_net.lowp[0].dtype == torch.bfloat16 and bf16.reward_net.params[0].dtype == torch.float32
+    assert bf16.reward_net.lowp[0][0].dtype == torch.bfloat16 and bf16.reward_net.params[0].dtype == torch.float32
 
 
 def test_a_bfloat16_members_bits_do_not_depend_on_its_batch():
