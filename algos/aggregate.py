@@ -28,58 +28,14 @@ from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from algos.config import load_preset
 from algos.io import atomic_write_text
+from algos.metrics import REPS, SEED, improvement_interval, iqm, stratified_interval
 
-REPS = 2000  # bootstrap replications
-SEED = 0  # of the bootstraps' random generator
 CURVE_POINTS = 25  # interactions at which the sample-efficiency curve is evaluated (log-spaced)
 TAUS = np.linspace(-0.25, 1.25, 61)  # PRR levels of the performance profile
 METRICS = ("IQM", "median", "mean")
-
-
-def iqm(scores: np.ndarray, axis=None) -> np.ndarray:
-    """Interquartile mean (the mean of the middle 50%) of ``scores``, over all of it or along ``axis``."""
-    return stats.trim_mean(scores, proportiontocut=0.25, axis=axis)
-
-
-def _pooled(statistic):
-    """A statistic of the runs x tasks matrix as SciPy's vectorised bootstrap calls it: one sample
-    (runs) per task, each with the resamples on a leading axis; the runs of all tasks pooled."""
-    return lambda *tasks, axis: statistic(np.concatenate(tasks, axis=axis), axis)
-
-
-def stratified_interval(matrix: np.ndarray, statistic) -> tuple[float, np.ndarray]:
-    """``statistic(values, axis)`` of all values of the runs x tasks ``matrix`` and its 95%
-    percentile interval from a bootstrap that resamples the runs of each task on their own."""
-    point = float(statistic(matrix.ravel(), None))
-    if (matrix == matrix[0]).all():  # every task's runs alike: nothing to resample
-        return point, np.array([point, point])
-    result = stats.bootstrap(tuple(matrix.T), _pooled(statistic), n_resamples=REPS, vectorized=True,
-                             method="percentile", rng=np.random.default_rng(SEED))
-    return point, np.array([result.confidence_interval.low, result.confidence_interval.high])
-
-
-def improvement(x: list[np.ndarray], y: list[np.ndarray], axis=-1) -> np.ndarray:
-    """P(X > Y): per task (``x[t]``, ``y[t]``: its runs of X and of Y), the Mann-Whitney U of X's runs
-    against Y's over the number of pairs (ties count half), averaged over the tasks."""
-    per_task = [stats.mannwhitneyu(a, b, alternative="greater", axis=axis).statistic / (a.shape[axis] * b.shape[axis])
-                for a, b in zip(x, y)]
-    return np.mean(per_task, axis=0)
-
-
-def improvement_interval(mx: np.ndarray, my: np.ndarray) -> tuple[float, np.ndarray]:
-    """``improvement`` of the runs x tasks matrices and its interval (each task's runs of each method
-    resampled on their own)."""
-    n = mx.shape[1]
-    point = float(improvement(list(mx.T), list(my.T)))
-    if np.array_equal(mx, my):
-        return point, np.array([point, point])
-    result = stats.bootstrap((*mx.T, *my.T), lambda *c, axis: improvement(c[:n], c[n:], axis), n_resamples=REPS,
-                             vectorized=True, method="percentile", rng=np.random.default_rng(SEED))
-    return point, np.array([result.confidence_interval.low, result.confidence_interval.high])
 
 
 METRIC_FUNCTIONS = (iqm, np.median, np.mean)
@@ -251,7 +207,6 @@ def figure(preset: str, found: list[Aggregate], out_stem: Path) -> None:
             ax.set_title(f"{agg.column}: {name} of final PRR", fontsize=9)
             ax.set_xlabel("PRR")
         ax = fig.add_subplot(grid[r, 3])
-        curve_algos = list(agg.curve)
         for algo, (point, interval) in agg.curve.items():
             ax.plot(agg.points, point, color=COLORS[algo], marker="o", ms=2, label=method_label(algo))
             ax.fill_between(agg.points, interval[0], interval[1], color=COLORS[algo], alpha=0.2)

@@ -22,6 +22,7 @@ import pandas as pd
 
 from algos.config import DISPLAY_NAMES, load_preset
 from algos.io import PARTIAL_LOG
+from algos.metrics import PAPER_TABLE1, cpu_time_kind, interactions_to, mean_time_to_expert, time_to_expert
 from algos.tasks import get_task
 
 REACHED = 0.9  # "PRR about 1"
@@ -272,8 +273,6 @@ def paper_gail_lines(study_csv: Path = STUDY_CSV, run: Path = PAPER_GAIL_RUN, no
     settings, 50,000 pairs per iteration, seed 0), beside each finished Ours variant of the study
     whose median run reached PRR 0.9; Markdown list items per claim. A run stopped early bounds
     GAIL's interactions from below only by what it ran."""
-    from algos.reports import PAPER_TABLE1, cpu_time_kind, interactions_to, mean_time_to_expert, time_to_expert
-
     pairs, budget = gail_budget(load_preset("paper"), "hopper")
     found = _paper_gail_log(run, note, budget)
     if found is None or not study_csv.is_file():

@@ -11,22 +11,16 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import yaml
 
 from algos.claims import claims_markdown
 from algos.config import BEYOND_PAPER, DISPLAY_NAMES, load_preset
 from algos.experts import read_performance
 from algos.io import PARTIAL_LOG, atomic_write_text
 from algos.methods import METHODS
+from algos.metrics import PAPER_TABLE1, cpu_time_kind, interactions_to, mean_time_to_expert, median_ci
 from algos.run import run_dir
 from algos.tasks import TASKS, get_task
 
-# The paper's Table 1 (GAIL CPU time / Ours CPU time to reach the expert's performance).
-PAPER_TABLE1 = {
-    "reacher": (28.95, 10.13, 11.31, 28.47), "halfcheetah": (4.40, 6.71, 4.65, 3.74),
-    "hopper": (4.29, 1.93, 3.05, 2.21), "walker2d": (9.88, 6.39, 14.17, 8.21),
-    "ant": (5.47, 11.81, 6.41, 11.34), "humanoid": (4.78, 2.97, 6.55),
-}
 COLORS = {name: m.color for name, m in METHODS.items()}
 
 
@@ -167,36 +161,6 @@ def _wrap(text: str, width: int = 150) -> str:
     import textwrap
 
     return "\n".join(textwrap.wrap(text, width))
-
-
-def time_to_expert(log: pd.DataFrame) -> tuple[float, str, float]:
-    """CPU time at which PRR first reaches 1.0 (criterion a), else at its highest PRR (criterion b);
-    evaluations after the start only (the one before any training has taken no time)."""
-    log = log[log.interactions > 0]
-    reached = log[log.prr >= 1.0]
-    if not reached.empty:
-        row = reached.iloc[0]
-        return float(row.cpu_time_s), "a", float(row.prr)
-    row = log.loc[log.prr.idxmax()]
-    return float(row.cpu_time_s), "b", float(row.prr)
-
-
-def mean_time_to_expert(logs: list[pd.DataFrame]) -> tuple[float, str, float]:
-    """``time_to_expert`` over seeds: the mean CPU time, the criteria the seeds used ("a", "b" or
-    "ab"), and the mean PRR at those times."""
-    times = [time_to_expert(log) for log in logs]
-    return (float(np.mean([t for t, _, _ in times])), "".join(sorted({c for _, c, _ in times})),
-            float(np.mean([p for _, _, p in times])))
-
-
-def cpu_time_kind(run_dirs: list[str]) -> str:
-    """What the runs' ``cpu_time_s`` is: a single run's own, or a batch member's share (the batch's CPU
-    time / K, from ``batch.size`` in its config.yaml), which is not what one run alone costs."""
-    sizes = {yaml.safe_load((Path(d) / "config.yaml").read_text()).get("batch", {}).get("size", 1) for d in run_dirs}
-    shares = ", ".join(f"K={k}" for k in sorted(sizes - {1}))
-    if not shares:
-        return "single runs"
-    return f"batch shares ({shares})" if 1 not in sizes else f"mixed: single runs, batch shares ({shares})"
 
 
 TABLE1_COLUMNS = ("task", "ds", "ratio", "ours_time_kind", "paper_ratio", "cpu_s_gail", "cpu_s_ours", "criterion_gail",
@@ -343,24 +307,6 @@ def _label_beyond_paper(table: pd.DataFrame) -> pd.DataFrame:
     return table
 
 
-def interactions_to(log: pd.DataFrame, level: float) -> float:
-    """Interactions at the first evaluation with PRR >= ``level`` (after the start); inf if none."""
-    hit = log[(log.prr >= level) & (log.interactions > 0)]
-    return float(hit.interactions.iloc[0]) if not hit.empty else float("inf")
-
-
-def _median_ci(values: list[float]) -> tuple[float, float, float]:
-    """Median and its 95% bootstrap interval (``algos.aggregate.stratified_interval``, one task); inf
-    where a run never reached the level."""
-    from algos.aggregate import stratified_interval
-
-    med = float(np.median(values))
-    if len(values) < 2 or not np.isfinite(values).all():
-        return med, med, med
-    _, (low, high) = stratified_interval(np.asarray(values, dtype=float)[:, None], np.median)
-    return med, float(low), float(high)
-
-
 def interactions_table(preset: str) -> pd.DataFrame:
     """Interactions each method (an averaged policy as a method of its own) needs to reach PRR 0.9 and
     1.0 (median over seeds, 95% bootstrap CI)."""
@@ -377,7 +323,7 @@ def interactions_of(runs: pd.DataFrame) -> pd.DataFrame:
         row = {"task": task, "ds": ds, "algo": algo, "n": cell.seed.nunique()}
         for level in (0.9, 1.0):
             values = [interactions_to(g, level) for _, g in cell.groupby("seed")]
-            med, lo, hi = _median_ci(values)
+            med, lo, hi = median_ci(values)
             row.update({f"to_{level}": med, f"to_{level}_lo": lo, f"to_{level}_hi": hi,
                         f"reached_{level}": int(np.isfinite(values).sum())})
         row["runs"] = " ".join(sorted(set(cell.run_dir)))

@@ -29,6 +29,7 @@ import yaml
 
 from algos.config import DISPLAY_NAMES, ConfigError
 from algos.io import PARTIAL_LOG
+from algos.metrics import interactions_to
 
 ROOT = Path("results") / "study"
 PHASE_SEP = "__"
@@ -205,7 +206,6 @@ def batches(runs: list[StudyRun], batched_algos: tuple[str, ...] = ("ours", "our
 def summary(preset: dict) -> pd.DataFrame:
     """One row per (phase, task, algo, variant) with finished or partial runs: what changed and what it
     gave; ``finished`` counts the runs that ran to their budget (the others are partial)."""
-    from algos.reports import interactions_to  # reports imports torch; the Snakefile imports this module
 
     s = preset["study"]
     groups: dict[tuple, list[tuple[StudyRun, pd.DataFrame]]] = {}

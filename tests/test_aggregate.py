@@ -5,30 +5,30 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from algos import aggregate
+from algos import aggregate, metrics
 
 
 def test_iqm_is_the_mean_of_the_middle_half():
-    assert aggregate.iqm(np.array([[0.0, 1.0], [2.0, 3.0], [4.0, 100.0], [5.0, 6.0]])) == pytest.approx(3.5)
+    assert metrics.iqm(np.array([[0.0, 1.0], [2.0, 3.0], [4.0, 100.0], [5.0, 6.0]])) == pytest.approx(3.5)
 
 
 def test_probability_of_improvement_counts_pairs_and_ties_per_task():
     x = [np.array([1.0, 2.0, 3.0]), np.array([0.5, 0.5, 0.5])]
     y = [np.array([0.0, 0.0, 0.0]), np.array([0.5, 0.5, 1.0])]
     # task 1: every pair X > Y (1.0); task 2: 6 ties and 3 losses of 9 pairs (3 / 9)
-    assert aggregate.improvement(x, y) == pytest.approx((1.0 + 3 / 9) / 2)
+    assert metrics.improvement(x, y) == pytest.approx((1.0 + 3 / 9) / 2)
 
 
 def test_the_interval_resamples_runs_within_each_task():
     """Each task's runs alike (but tasks unlike): a stratified bootstrap has nothing to resample,
     where pooling the runs would; runs that differ give an interval around the point."""
     alike = np.array([[0.0, 1.0]] * 3)
-    assert aggregate.stratified_interval(alike, np.mean) == (0.5, pytest.approx(np.array([0.5, 0.5])))
+    assert metrics.stratified_interval(alike, np.mean) == (0.5, pytest.approx(np.array([0.5, 0.5])))
     differ = np.array([[0.0, 1.0], [0.2, 0.8], [0.4, 0.9]])
-    point, (low, high) = aggregate.stratified_interval(differ, np.mean)
+    point, (low, high) = metrics.stratified_interval(differ, np.mean)
     assert point == pytest.approx(differ.mean()) and low < point < high
-    pooled = stats.bootstrap((differ.ravel(),), np.mean, n_resamples=aggregate.REPS, method="percentile",
-                             rng=np.random.default_rng(aggregate.SEED)).confidence_interval
+    pooled = stats.bootstrap((differ.ravel(),), np.mean, n_resamples=metrics.REPS, method="percentile",
+                             rng=np.random.default_rng(metrics.SEED)).confidence_interval
     assert high - low < pooled.high - pooled.low  # the tasks' difference is not resampled
 
 
