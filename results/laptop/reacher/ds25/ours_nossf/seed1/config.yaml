@@ -6,6 +6,13 @@ seed: 1
 preset: laptop
 experts_root: experts
 deviations:
+- 'inputs standardised by the expert data''s mean and std (obs_norm: expert) for Ours,
+  its ablations and BC: the paper does not say how inputs are scaled; the study (results/study/study.md)
+  measured that it decides the result; GAIL''s own pipeline (Ho & Ermon) standardises
+  by the expert data'
+- 'beyond the paper: an averaged policy (moving average of the policy''s weights,
+  decay 0.9999 per update) evaluated beside each Ours-family evaluation (return_mean_avg,
+  prr_avg); the figures draw the paper''s policy'
 - Gymnasium -v5 tasks instead of Gym -v1 (observation sizes differ for Reacher)
 - leaky ReLU slope 0.01 (not given in the paper); biases initialised to zero, weights
   Xavier uniform
@@ -40,11 +47,12 @@ dpig:
   buffer_size: 500000
   ssf_eps: 0.01
   action_noise: 0.0
-  obs_norm: none
+  obs_norm: expert
   reward_grad_penalty: 0.0
   episodes: 2000
   max_interactions: 20000
   checkpoint_every: 10000
+  policy_avg_decay: 0.9999
 threads: 1
 batch:
   size: 9

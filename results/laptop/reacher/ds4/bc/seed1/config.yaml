@@ -6,6 +6,13 @@ seed: 1
 preset: laptop
 experts_root: experts
 deviations:
+- 'inputs standardised by the expert data''s mean and std (obs_norm: expert) for Ours,
+  its ablations and BC: the paper does not say how inputs are scaled; the study (results/study/study.md)
+  measured that it decides the result; GAIL''s own pipeline (Ho & Ermon) standardises
+  by the expert data'
+- 'beyond the paper: an averaged policy (moving average of the policy''s weights,
+  decay 0.9999 per update) evaluated beside each Ours-family evaluation (return_mean_avg,
+  prr_avg); the figures draw the paper''s policy'
 - Gymnasium -v5 tasks instead of Gym -v1 (observation sizes differ for Reacher)
 - leaky ReLU slope 0.01 (not given in the paper); biases initialised to zero, weights
   Xavier uniform
@@ -19,6 +26,9 @@ eval_every: 2000
 eval_episodes: 5
 eval_seed: 900000
 device: cpu
+flush_denormal: true
+precision: float32
+demos: deterministic
 bc:
   policy_hidden:
   - 100
@@ -30,5 +40,5 @@ bc:
   max_epochs: 300
   patience: 20
   eval_every_epochs: 10
-  obs_norm: none
+  obs_norm: expert
 threads: 1
