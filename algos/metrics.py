@@ -81,7 +81,7 @@ def stratified_interval(matrix: np.ndarray, statistic) -> tuple[float, np.ndarra
     """``statistic(values, axis)`` of all values of the runs x tasks ``matrix`` and its 95%
     percentile interval from a bootstrap that resamples the runs of each task on their own."""
     point = float(statistic(matrix.ravel(), None))
-    if (matrix == matrix[0]).all():  # every task's runs alike: nothing to resample
+    if len(matrix) < 2 or (matrix == matrix[0]).all():  # one run per task, or all alike: nothing to resample
         return point, np.array([point, point])
     result = stats.bootstrap(tuple(matrix.T), _pooled(statistic), n_resamples=REPS, vectorized=True,
                              method="percentile", rng=np.random.default_rng(SEED))
@@ -101,7 +101,7 @@ def improvement_interval(mx: np.ndarray, my: np.ndarray) -> tuple[float, np.ndar
     resampled on their own)."""
     n = mx.shape[1]
     point = float(improvement(list(mx.T), list(my.T)))
-    if np.array_equal(mx, my):
+    if min(len(mx), len(my)) < 2 or np.array_equal(mx, my):  # nothing to resample
         return point, np.array([point, point])
     result = stats.bootstrap((*mx.T, *my.T), lambda *c, axis: improvement(c[:n], c[n:], axis), n_resamples=REPS,
                              vectorized=True, method="percentile", rng=np.random.default_rng(SEED))

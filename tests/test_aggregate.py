@@ -59,3 +59,11 @@ def test_the_report_aggregates_each_column_and_names_the_tasks_a_method_skipped(
     assert (tmp_path / "agg2.md").read_text() == text
     assert [(tmp_path / f"agg.{ext}").read_bytes() for ext in ("png", "pdf")] == first
 
+
+
+def test_one_run_per_task_gives_the_point_as_its_interval():
+    """The smoke preset has one seed: nothing to resample, so each interval is its point."""
+    single = np.array([[0.2, 0.8]])
+    assert metrics.stratified_interval(single, np.mean) == (0.5, pytest.approx(np.array([0.5, 0.5])))
+    point, interval = metrics.improvement_interval(single, np.array([[0.1, 0.9]]))
+    assert point == 0.5 and list(interval) == [0.5, 0.5]
