@@ -18,3 +18,5 @@ dependencies:
       - jsonschema==4.26.0
       - snakemake==9.27.1
       - snakemake-executor-plugin-slurm==2.8.0
+      - minari[hdf5]==0.5.4
+      - h5py==3.16.0

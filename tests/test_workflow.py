@@ -68,7 +68,7 @@ def test_smoke_dag_runs_end_to_end(smoke_dag):
     assert result.returncode == 0, result.stderr[-3000:]
     out = repo_copy / "results" / "smoke"
     for name in ("figures/figure1.png", "figures/figure1.pdf", "figures/figure2.png", "table1.csv", "table1.md",
-                 "table2.csv", "interactions.csv", "paper_tables.md"):
+                 "table2.csv", "interactions.csv", "paper_tables.md", "aggregate.md", "figures/smoke_aggregate.png"):
         assert (out / name).stat().st_size > 0, name
     table2 = pd.read_csv(out / "table2.csv")
     assert table2["task"].tolist() == ["Reacher-v5", "Hopper-v5"]
@@ -78,7 +78,8 @@ def test_smoke_dag_runs_end_to_end(smoke_dag):
     assert "| Reacher-v5 | 4 | 28.95 | " in (out / "table1.md").read_text()
     assert (table1["ours_time_kind"] == "batch shares (K=3)").all()  # `batch: cell`: Ours-family runs as batches
     interactions = pd.read_csv(out / "interactions.csv")
-    assert set(interactions["algo"]) == {"ours", "ours_nossf", "ours_int", "gail", "mgail", "dac"}
+    assert set(interactions["algo"]) == {"ours", "ours_nossf", "ours_int", "gail", "mgail", "dac",
+                                         "ours_avg", "ours_nossf_avg", "ours_int_avg"}  # the averaged policies
     assert set(interactions[interactions.algo == "dac"].method) == {"DAC (beyond the paper)"}
     assert set(interactions[interactions.algo == "mgail"].task) == {"hopper"}
     text = (out / "paper_tables.md").read_text()
