@@ -329,6 +329,8 @@ def interactions_of(runs: pd.DataFrame) -> pd.DataFrame:
         row["runs"] = " ".join(sorted(set(cell.run_dir)))
         rows.append(row)
     table = pd.DataFrame(rows)
+    if table.empty:  # only offline runs (BC)
+        return pd.DataFrame(columns=["task", "ds", "algo", "n", "to_0.9", "to_1.0", "runs"])
     for other in ["ours", *[a for a in (f"ours{AVERAGED}", *BEYOND_PAPER) if a in set(table.algo)]]:
         for level in (0.9, 1.0):
             key = f"to_{level}"
