@@ -189,7 +189,7 @@ def figure(preset: str, found: list[Aggregate], out_stem: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from algos.reports import COLORS, _caption, _wrap, method_label, save_figure
+    from algos.reports import COLORS, _caption, finish_figure, method_label
 
     rows = max(1, len(found))
     fig = plt.figure(figsize=(18, 3.6 * rows))
@@ -238,10 +238,7 @@ def figure(preset: str, found: list[Aggregate], out_stem: Path) -> None:
         ax.set_xlabel("P(X > Y)")
     caption = (f"Aggregates over tasks and seeds (rliable's statistics; 95% stratified bootstrap intervals, {REPS} "
                f"replications). {_caption(load_preset(preset))}")
-    fig.text(0.01, -0.02, _wrap(caption, 220), fontsize=7, va="top")
-    fig.tight_layout()
-    save_figure(fig, out_stem)
-    plt.close(fig)
+    finish_figure(fig, caption, out_stem, 220)
 
 
 def aggregate_report(preset: str, out_md: Path, out_stem: Path) -> None:

@@ -129,6 +129,9 @@ def bfloat16_missing(device: str, cpuinfo: str | None = None) -> str | None:
     return f"this CPU ({machine}) has none of the instruction sets {' or '.join(w.upper() for w in wanted)}"
 
 
+PRODUCTS = {"float32": torch.float32, "bfloat16": torch.bfloat16}  # common.precision -> the products' dtype
+
+
 class LowpLinear(nn.Linear):
     """A linear layer whose product takes bfloat16 (or another dtype's) operands and gives float32,
     the bias added in float32: how a ``common.precision: bfloat16`` run's policy acts."""
@@ -169,7 +172,7 @@ def load_deterministic_policy(run_dir: Path, cfg: dict | None = None):
                                                placeholder, placeholder))
     acting.load_state_dict(saved["policy"])
     precision = (cfg or {}).get("precision", "float32")
-    return module_actor(lowp_products(acting, {"float32": torch.float32, "bfloat16": torch.bfloat16}[precision]).eval())
+    return module_actor(lowp_products(acting, PRODUCTS[precision]).eval())
 
 
 def module_actor(policy: nn.Module, device: torch.device | None = None):

@@ -38,7 +38,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from algos.common import (BoundedPolicy, DeterministicPolicy, ObsNormalizer, ReplayBuffer, RunLog,
-                          evaluate, load_deterministic_policy, lowp_products, mlp, prr, rng_state,
+                          PRODUCTS, evaluate, load_deterministic_policy, lowp_products, mlp, prr, rng_state,
                           save_deterministic_policy, set_rng_state)
 from algos.datasets import Dataset
 from algos.io import save_checkpoint
@@ -161,7 +161,6 @@ class TFRMSprop(torch.optim.Optimizer):
 
 
 OPTIMIZERS = {"rmsprop": RMSprop, "rmsprop_tf": TFRMSprop}
-PRODUCTS = {"float32": torch.float32, "bfloat16": torch.bfloat16}  # common.precision -> the products' dtype
 
 
 def _rmsprop(params, cfg: dict) -> torch.optim.Optimizer:

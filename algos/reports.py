@@ -75,6 +75,16 @@ def _caption(cfg: dict) -> str:
 STABLE_METADATA = {"png": {"Software": None}, "pdf": {"CreationDate": None, "Producer": None}}
 
 
+def finish_figure(fig, caption: str, out_stem: Path, width: int = 150) -> None:
+    """Put ``caption`` under ``fig``, lay it out, save it byte-stably (``save_figure``) and close it."""
+    import matplotlib.pyplot as plt
+
+    fig.text(0.01, -0.02, _wrap(caption, width), fontsize=7, va="top")
+    fig.tight_layout()
+    save_figure(fig, out_stem)
+    plt.close(fig)
+
+
 def save_figure(fig, out_stem: Path) -> None:
     out_stem.parent.mkdir(parents=True, exist_ok=True)
     for ext, metadata in STABLE_METADATA.items():
@@ -152,9 +162,7 @@ def curve_figure(preset: str, out_stem: Path, algos: list[str], tasks: list[str]
     caption = (f"Lines: mean over seeds; bands: min to max over seeds (cut at the axis, which shows every "
                f"mean; seeds evaluated at other interaction counts are interpolated between their own "
                f"points); BC (no interactions): its final PRR. {_caption(cfg)}")
-    fig.text(0.01, -0.02, _wrap(caption), fontsize=7, va="top")
-    fig.tight_layout()
-    save_figure(fig, out_stem)
+    finish_figure(fig, caption, out_stem)
 
 
 def _wrap(text: str, width: int = 150) -> str:
@@ -409,10 +417,7 @@ def comparison_report(preset: str, out_md: Path, out_stem: Path) -> None:
                  f"{', '.join(map(method_label, cfg['compare_with']['algos']))} ({other['name']} preset)", fontsize=10)
     caption = (f"Lines: mean over seeds; bands: min to max over seeds; BC: its final PRR. {_caption(cfg)}. "
                f"{_caption(other)}")
-    fig.text(0.01, -0.02, _wrap(caption, 170), fontsize=7, va="top")
-    fig.tight_layout()
-    save_figure(fig, out_stem)
-    plt.close(fig)
+    finish_figure(fig, caption, out_stem, 170)
 
     last = runs.groupby(["preset", "task", "ds", "algo", "seed"], sort=False).tail(1)
     final = last.groupby(["task", "ds", "algo", "preset"], sort=False).agg(
