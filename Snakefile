@@ -25,6 +25,7 @@ rule all:
     default_target: True
     input:
         rules.study.output if "study" in P else [],
+        rules.study_precision.output if "study" in P and "precision" in P["study"] else [],
         rules.figure1.output if "study" not in P else [],
         rules.figure2.output if HAS_FIGURE2 else [],
         rules.tables.output if "study" not in P else [],

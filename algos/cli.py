@@ -6,9 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from algos.config import ConfigError
-from algos.methods import METHODS
-from algos.tasks import TASKS
+from algos.core.errors import ConfigError
+from algos.core.registry import METHODS
+from algos.core.tasks import TASKS
 
 
 def _threads(args) -> None:
@@ -19,13 +19,13 @@ def _threads(args) -> None:
 
 def _preset_experts(args) -> dict:
     """The ``experts`` section of ``--preset`` (changes for a preset's own experts), or {}."""
-    from algos.config import load_preset
+    from algos.core.config import load_preset
 
     return dict(load_preset(args.preset).get("experts", {})) if args.preset else {}
 
 
 def cmd_expert(args) -> None:
-    from algos.experts import expert_settings, train_expert
+    from algos.data.experts import expert_settings, train_expert
 
     overrides = _preset_experts(args).get("settings", {})
     if args.timesteps:
@@ -37,7 +37,7 @@ def cmd_expert(args) -> None:
 
 
 def cmd_evaluate_expert(args) -> None:
-    from algos.experts import evaluate_expert, evaluation_settings
+    from algos.data.experts import evaluate_expert, evaluation_settings
 
     ev = evaluation_settings(args.settings)
     ev["episodes"] = args.episodes or _preset_experts(args).get("episodes", ev["episodes"])
@@ -50,9 +50,9 @@ def cmd_evaluate_expert(args) -> None:
 
 
 def cmd_demos(args) -> None:
-    from algos.datasets import sample_dataset
-    from algos.io import dataset_file
-    from algos.experts import evaluation_settings
+    from algos.core.files import dataset_file
+    from algos.data.datasets import sample_dataset
+    from algos.data.experts import evaluation_settings
 
     ev = evaluation_settings(args.settings)
     _threads(args)
@@ -81,7 +81,7 @@ def member_dirs(out: Path | None, members: list[tuple[str, int]]) -> list[Path |
 
 
 def cmd_run(args) -> None:
-    from algos.run import run_batch
+    from algos.harness.run import run_batch
 
     algos, seeds = args.algo.split(","), [int(s) for s in args.seed.split(",")]
     members = [(algo, seed) for algo in algos for seed in seeds]
@@ -90,7 +90,7 @@ def cmd_run(args) -> None:
 
 
 def cmd_evaluate_run(args) -> None:
-    from algos.run import evaluate_run
+    from algos.harness.run import evaluate_run
 
     _threads(args)
     result = evaluate_run(args.run, args.episodes, args.seed)
@@ -100,14 +100,14 @@ def cmd_evaluate_run(args) -> None:
 
 
 def cmd_export_minari(args) -> None:
-    from algos.minari_io import export_minari
+    from algos.data.minari_io import export_minari
 
     name = export_minari(args.task, args.root, args.demos, args.experts)
     print(f"[export-minari] wrote {name} under {args.root}")
 
 
 def cmd_report(args) -> None:
-    from algos import reports
+    from algos.analysis import reports
 
     if args.what == "readme":
         changed = reports.update_readme(args.out or "README.md")
@@ -116,12 +116,19 @@ def cmd_report(args) -> None:
     if args.out is None:
         raise ValueError(f"report {args.what} needs --out")
     if args.what == "study":
-        from algos import study
-        from algos.config import load_preset
+        from algos.analysis import study
+        from algos.core.config import load_preset
 
         out = Path(args.out)
         study.write_report(load_preset(args.preset), out / "study.md", out / "study.csv", args.figure)
         print(f"[report] wrote {out / 'study.md'}, {out / 'study.csv'} and {args.figure}.{{png,pdf}}")
+        return
+    if args.what == "precision":  # the study's bfloat16 check
+        from algos.analysis import precision
+        from algos.core.config import load_preset
+
+        precision.write_report(load_preset(args.preset), Path(args.out), Path(args.figure))
+        print(f"[report] wrote {args.out} and {args.figure}.{{png,pdf}}")
         return
     if args.what == "comparison":
         out = Path(args.out)
@@ -129,7 +136,7 @@ def cmd_report(args) -> None:
         print(f"[report] wrote {out}.md and {out}.{{png,pdf}}")
         return
     if args.what == "aggregate":  # --out: the Markdown file; --figure: the figure's stem
-        from algos.aggregate import aggregate_report
+        from algos.analysis.aggregate import aggregate_report
 
         aggregate_report(args.preset, Path(args.out), Path(args.figure))
         print(f"[report] wrote {args.out} and {args.figure}.{{png,pdf}}")
@@ -227,15 +234,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("report", help="figures and tables from the finished runs of a preset")
     p.add_argument("what", choices=["figure1", "figure2", "tables", "paper_tables", "readme", "study", "comparison",
-                                       "aggregate"])
+                                       "aggregate", "precision"])
     p.add_argument("--preset", default="laptop")
     p.add_argument("--out", type=Path, default=None,
                    help="figure: path without suffix (.png and .pdf are written); tables: a folder; "
                         "paper_tables: the markdown file; readme: the README (default README.md) whose "
                         "Table 2 block is rewritten from experts/; study: the folder of study.md and study.csv; "
-                        "comparison: the path without suffix of its .md, .png and .pdf")
+                        "comparison: the path without suffix of its .md, .png and .pdf; aggregate and precision: "
+                        "the markdown file")
     p.add_argument("--figure", type=Path, default=Path("figures/study_hopper"),
-                   help="study: the figure's path without suffix (default figures/study_hopper)")
+                   help="study, aggregate, precision: the figure's path without suffix (default figures/study_hopper)")
     p.add_argument("--tables", type=Path, default=None, help="paper_tables: folder of the table CSVs")
     p.add_argument("--algos", default=None, help="comma-separated methods to draw (default: the figure's)")
     p.set_defaults(func=cmd_report)
@@ -243,7 +251,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from algos.dpig import TrainingDiverged
+    from algos.core.errors import TrainingDiverged
 
     args = build_parser().parse_args(argv)
     try:

@@ -1,5 +1,5 @@
 """Batched DPIG training: aggregate interactions per second of K runs trained as one batch
-(``algos.dpig.train_batch``) against the same runs trained one after another, measured side by side.
+(``algos.methods.dpig.train_batch``) against the same runs trained one after another, measured side by side.
 
 Interactions per second of training: environment steps plus updates (one of each per interaction),
 evaluation and checkpoints excluded (the runs' own ``wall_time_s``). The runs are Hopper runs of the
@@ -31,10 +31,10 @@ import numpy as np
 import pandas as pd
 import torch
 
-from algos.common import float_mode
-from algos.config import run_config
-from algos.dpig import build_agent, train_batch
-from algos.tasks import get_task, make_env
+from algos.core.config import run_config
+from algos.core.tasks import get_task, make_env
+from algos.harness.context import float_mode
+from algos.methods.dpig import build_agent, train_batch
 from benchmarks.bench_dpig_update import time_it
 
 VARIANTS = ("ours", "ours_nossf", "ours_int")

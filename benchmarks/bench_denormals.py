@@ -19,9 +19,9 @@ from pathlib import Path
 import torch
 import yaml
 
-from algos.common import float_mode
-from algos.dpig import build_agent
-from algos.run import run_dataset
+from algos.harness.context import float_mode
+from algos.harness.run import run_dataset
+from algos.methods.dpig import build_agent
 from benchmarks.bench_dpig_update import time_it
 
 

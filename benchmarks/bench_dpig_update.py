@@ -27,8 +27,8 @@ import time
 import numpy as np
 import torch
 
-from algos.config import run_config
-from algos.dpig import DPIG, Member
+from algos.core.config import run_config
+from algos.methods.dpig import DPIG, Member
 from tests.plain_dpig import plain_copy, plain_update
 
 
@@ -39,7 +39,7 @@ def make_agent(preset: str, task: str, device: str, hidden: list[int] | None = N
     if hidden:
         cfg.update(policy_hidden=hidden, reward_hidden=hidden, screening_hidden=hidden)
     rng = np.random.default_rng(0)
-    from algos.tasks import get_task
+    from algos.core.tasks import get_task
 
     spec = get_task(task)
     states = rng.normal(size=(4000, spec.obs_dim)).astype(np.float32)

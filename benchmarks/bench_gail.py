@@ -17,9 +17,9 @@ import torch
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import Logger
 
-from algos.config import run_config
-from algos.gail import Discriminator, DiscriminatorReward, TrainDiscriminator, make_generator
-from algos.tasks import get_task
+from algos.core.config import run_config
+from algos.core.tasks import get_task
+from algos.methods.gail import Discriminator, DiscriminatorReward, TrainDiscriminator, make_generator
 
 
 def main() -> None:

@@ -5,13 +5,16 @@
 #     module:  the module with train(cfg, run_dir, dataset, performance) and load_policy(run_dir, cfg)
 #     color:   its colour in the figures (a matplotlib colour)
 #     beyond_paper: true for a method the paper does not compare with (optional; figures and tables say so)
+#     batched: true for a method whose module trains several runs in one process (optional): it defines
+#              train_batch(cfgs, run_dirs, dataset, performance) in place of train, and a batch's runs
+#              may differ in algo, seed and obs_norm
 #     demos:   the expert dataset it always reads, whatever the preset's common.demos (optional): a
 #              method run again on other data, drawn and tabulated as a row of its own
-ours: {display: Ours, section: dpig, module: algos.dpig, color: tab:red}
-ours_nossf: {display: Ours\SSF, section: dpig, module: algos.dpig, color: tab:orange}
-ours_int: {display: Ours\int, section: dpig, module: algos.dpig, color: tab:purple}
-bc: {display: BC, section: bc, module: algos.bc, color: tab:gray}
-bc_stochastic: {display: BC (stochastic demos), section: bc, module: algos.bc, color: tab:olive, demos: stochastic}
-gail: {display: GAIL, section: gail, module: algos.gail, color: tab:blue}
-mgail: {display: MGAIL, section: mgail, module: algos.mgail, color: tab:green}
-dac: {display: DAC, section: dac, module: algos.dac, color: tab:brown, beyond_paper: true}
+ours: {display: Ours, section: dpig, module: algos.methods.dpig, batched: true, color: tab:red}
+ours_nossf: {display: Ours\SSF, section: dpig, module: algos.methods.dpig, batched: true, color: tab:orange}
+ours_int: {display: Ours\int, section: dpig, module: algos.methods.dpig, batched: true, color: tab:purple}
+bc: {display: BC, section: bc, module: algos.methods.bc, color: tab:gray}
+bc_stochastic: {display: BC (stochastic demos), section: bc, module: algos.methods.bc, color: tab:olive, demos: stochastic}
+gail: {display: GAIL, section: gail, module: algos.methods.gail, color: tab:blue}
+mgail: {display: MGAIL, section: mgail, module: algos.methods.mgail, color: tab:green}
+dac: {display: DAC, section: dac, module: algos.methods.dac, color: tab:brown, beyond_paper: true}

@@ -1,4 +1,4 @@
-# JSON schema of a preset (config/presets/<name>.yaml). Read by algos.config and by the Snakefile.
+# JSON schema of a preset (config/presets/<name>.yaml). Read by algos.core.config and by the Snakefile.
 $schema: "https://json-schema.org/draft/2020-12/schema"
 type: object
 additionalProperties: false
@@ -35,7 +35,7 @@ properties:
     enum: [cell]
     description: >-
       cell: the workflow trains every Ours-family run (ours, ours_nossf, ours_int x seeds) of a (task,
-      ds) cell as one batch in one job (algos.dpig.train_batch; same run directories, each run's
+      ds) cell as one batch in one job (algos.methods.dpig.train_batch; same run directories, each run's
       cpu_time_s its share of the batch's); absent: one job per run
   algos:
     type: array
@@ -126,7 +126,7 @@ properties:
         description: per-task values of the keys above
         additionalProperties: {type: object}
   study:
-    description: the study preset's variants and phases (algos/study.py)
+    description: the study preset's variants and phases (algos/core/study_plan.py)
     type: object
     additionalProperties: false
     required: [variants, phase1, phase1b, phase2]
@@ -169,6 +169,16 @@ properties:
             best: {$ref: "#/definitions/posint", description: "how many of phase 1's best candidates"}
             set: {type: array, items: {type: string}}
             also_if_better: {type: string, description: "a variant added when it beats the best candidate"}
+      precision:
+        type: object
+        description: a variant in bfloat16 products beside its float32 base, seed for seed (algos/analysis/precision.py)
+        additionalProperties: false
+        required: [tasks, algo, base, variant]
+        properties:
+          tasks: {type: array, items: {type: string}, minItems: 1}
+          algo: {enum: [ours]}
+          base: {type: string}
+          variant: {type: string}
   bc:
     type: object
     additionalProperties: false
@@ -241,7 +251,7 @@ properties:
       checkpoint_every_iters: {$ref: "#/definitions/posint"}
       task_overrides: {type: object, additionalProperties: {type: object}}
   dac:
-    description: DAC (Kostrikov et al. 2019) on SB3's TD3, beyond the paper (algos/dac.py, docs/dac.md)
+    description: DAC (Kostrikov et al. 2019) on SB3's TD3, beyond the paper (algos/methods/dac.py, docs/dac.md)
     type: object
     additionalProperties: false
     required: [policy_hidden, disc_hidden, actor_lr, actor_lr_halving, actor_delay, critic_lr, disc_lr,

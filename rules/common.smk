@@ -4,11 +4,10 @@ import subprocess
 import time
 from typing import NamedTuple
 
-from algos.claims import SOURCES as CLAIM_SOURCES
-from algos.config import load_preset
-from algos.io import dataset_file
-from algos.methods import METHODS
-from algos.tasks import get_task
+from algos.core.config import load_preset
+from algos.core.files import CLAIM_SOURCES, dataset_file
+from algos.core.registry import METHODS
+from algos.core.tasks import get_task
 
 
 SETTLED = ".snakemake/committed-file-times-settled"
@@ -41,7 +40,7 @@ def settle_committed_file_times():
 
 settle_committed_file_times()
 PRESET = config["preset"]
-P = load_preset(PRESET)  # validated by algos.config against config/schema.yaml ...
+P = load_preset(PRESET)  # validated by algos.core.config against config/schema.yaml ...
 validate(P, "../config/schema.yaml")  # ... and by Snakemake's validate, before any job starts
 EXPERTS = P["experts_root"]
 DEMOS_FILE = dataset_file("", P["common"]["demos"]).name  # demos.npz or demos_stochastic.npz
@@ -75,7 +74,7 @@ def run_path(task, ds, algo, seed):
 
 
 # `batch: cell`: one job per (task, ds) trains the cell's Ours-family runs together (rules/runs.smk).
-BATCH_ALGOS = [a for a in P["algos"] if a in ("ours", "ours_nossf", "ours_int")] if P.get("batch") == "cell" else []
+BATCH_ALGOS = [a for a in P["algos"] if METHODS[a].batched] if P.get("batch") == "cell" else []
 SINGLE_ALGOS = [a for a in P["algos"] if a not in BATCH_ALGOS]
 
 

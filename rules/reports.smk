@@ -72,7 +72,7 @@ rule table2:
 rule paper_tables:
     input:
         tables=rules.tables.output,
-        # the study's table and the paper-settings GAIL, where they exist (algos/claims.py)
+        # the study's table and the paper-settings GAIL, where they exist (algos/analysis/claims.py)
         claims=[str(path) for path in CLAIM_SOURCES if path.is_file()],
     output:
         PAPER_TABLES,

@@ -1,8 +1,8 @@
-# The study preset (algos/study.py): a variant's runs are results/study/<task>/ds<N>/<algo>-<variant>/seed<K>/.
+# The study preset (algos/core/study_plan.py): a variant's runs are results/study/<task>/ds<N>/<algo>-<variant>/seed<K>/.
 # Phase 2 and the ablations are scheduled once phase 1 is finished: run the `study` target again then.
 import shlex
 
-from algos import study as study_plan
+from algos.core import study_plan
 
 STUDY_RUNS = study_plan.planned_runs(P)
 # `batch: cell`: a variant's Ours-family seeds train as one batch job (rules/batch.smk); other runs one by one.
@@ -77,3 +77,27 @@ rule study:
     shell:
         "python -m algos report study --preset {params.preset} --out {params.out} --figure {params.stem} "
         "> {log} 2>&1"
+
+
+if "precision" in P["study"]:
+    PRECISION = P["study"]["precision"]
+
+    rule study_precision:
+        input:
+            [f"{run.out}/log.csv" for run in STUDY_RUNS
+             if run.algo == PRECISION["algo"] and run.task in PRECISION["tasks"]
+             and run.variant in (PRECISION["base"], PRECISION["variant"])],
+        output:
+            md=f"{RESULTS}/precision.md",
+            png="figures/study_precision.png",
+            pdf="figures/study_precision.pdf",
+        params:
+            preset=PRESET,
+            stem=lambda w, output: os.path.splitext(output.png)[0],
+        log:
+            f"{LOGS}/study_precision.log",
+        conda:
+            ENV
+        shell:
+            "python -m algos report precision --preset {params.preset} --out {output.md} --figure {params.stem} "
+            "> {log} 2>&1"

@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 import torch
 
-from algos.datasets import sample_dataset
-from algos.experts import evaluate_expert, expert_settings, train_expert
+from algos.data.datasets import sample_dataset
+from algos.data.experts import evaluate_expert, expert_settings, train_expert
 
 REPO = Path(__file__).resolve().parent.parent
 TINY_TRPO = {"n_envs": 2, "n_steps": 256, "batch_size": 64, "n_critic_updates": 2,

@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from algos import aggregate, metrics
+from algos.analysis import aggregate, metrics
 
 
 def test_iqm_is_the_mean_of_the_middle_half():

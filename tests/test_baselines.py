@@ -5,9 +5,9 @@ import pandas as pd
 import pytest
 import torch
 
-from algos.common import TIMING_COLUMNS
-from algos.gail import Discriminator, DiscriminatorReward, discriminator_loss
-from algos.run import run
+from algos.harness.context import TIMING_COLUMNS
+from algos.harness.run import run
+from algos.methods.gail import Discriminator, DiscriminatorReward, discriminator_loss
 
 GAIL_SMOKE = ["gail.iterations=3", "gail.steps_per_iter=256", "common.eval_every=256"]
 
@@ -108,22 +108,28 @@ def test_bc_validation_loss_falls_early_stopping_stops_and_no_interactions(exper
 
 
 def test_bc_split_is_70_30_and_disjoint():
-    from algos.bc import split
+    from algos.methods.bc import split
 
     train, val = split(1000, 0.3, np.random.default_rng(0))
     assert len(train) == 700 and len(val) == 300 and not set(train) & set(val)
 
 
-def test_training_clock_leaves_out_paused_time():
+def test_training_clock_leaves_out_the_time_it_stands_still():
     import time
 
-    from algos.common import TrainingClock
+    from algos.harness.context import TrainingClock
+
+    def busy(seconds: float) -> None:
+        t0 = time.process_time()
+        while time.process_time() - t0 < seconds:
+            pass
 
     clock = TrainingClock()
-    clock.pause()
-    t0 = time.process_time()
-    while time.process_time() - t0 < 0.05:
-        pass
-    assert clock.read()[0] < 0.02
-    clock.resume()
-    assert clock.read()[0] < 0.03
+    busy(0.05)  # before start
+    assert clock.read() == (0.0, 0.0) and not clock.running
+    clock.start()
+    busy(0.05)
+    clock.stop()
+    busy(0.05)  # stopped
+    cpu, wall = clock.read()
+    assert 0.05 <= cpu < 0.07 and wall >= cpu

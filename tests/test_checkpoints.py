@@ -1,15 +1,15 @@
-"""Every method's checkpoint is written atomically: a write torn by a kill leaves the previous
-checkpoint whole, and the rerun resumes from it to the log an uninterrupted run writes."""
-
-import importlib
+"""Every method checkpoints through the one run context (``algos.harness.context``), atomically: a
+write torn by a kill leaves the previous checkpoint whole, and the rerun resumes from it to the log
+an uninterrupted run writes."""
 
 import pandas as pd
 import pytest
 import torch
 
-from algos import io as algos_io
-from algos.common import TIMING_COLUMNS
-from algos.run import run
+from algos.core import files as algos_io
+from algos.harness import context
+from algos.harness.context import TIMING_COLUMNS
+from algos.harness.run import run
 
 # (algo, task, overrides): smoke runs that write at least three checkpoints
 RUNS = {
@@ -19,7 +19,6 @@ RUNS = {
     "mgail": ("hopper", ["mgail.iterations=4", "common.eval_every=100"]),
     "dac": ("hopper", ["dac.max_interactions=400", "dac.checkpoint_every=100", "common.eval_every=100"]),
 }
-MODULE = {"ours": "algos.dpig", "bc": "algos.bc", "gail": "algos.gail", "mgail": "algos.mgail", "dac": "algos.dac"}
 
 
 class Killed(BaseException):
@@ -33,7 +32,7 @@ def test_a_torn_checkpoint_write_resumes_from_the_previous_checkpoint(algo, expe
     go = lambda out: run(algo, task, ds, 0, "smoke", out, overrides=overrides, experts_root=experts_root)  # noqa: E731
     whole = go(tmp_path / "whole")
 
-    module, calls = importlib.import_module(MODULE[algo]), []
+    calls = []
 
     def torn(state, path):  # the second checkpoint: half its bytes reach the temporary file, then the kill
         calls.append(path)
@@ -44,13 +43,13 @@ def test_a_torn_checkpoint_write_resumes_from_the_previous_checkpoint(algo, expe
         path.with_name(f".{path.name}.tmp").write_bytes(data[: len(data) // 2])
         raise Killed
 
-    monkeypatch.setattr(module, "save_checkpoint", torn)
+    monkeypatch.setattr(context, "save_checkpoint", torn)  # the one writer every method's checkpoint goes through
     with pytest.raises(Killed):
         go(tmp_path / "torn")
     ckpt = tmp_path / "torn" / "checkpoint.pt"
     first = torch.load(ckpt, weights_only=False)  # the previous checkpoint, whole
     assert first["rows"] and not (tmp_path / "torn" / "log.csv").exists()
-    monkeypatch.setattr(module, "save_checkpoint", algos_io.save_checkpoint)
+    monkeypatch.setattr(context, "save_checkpoint", algos_io.save_checkpoint)
     (tmp_path / "torn" / "full.pt").unlink()
     go(tmp_path / "torn")
     done, expected = (pd.read_csv(d / "log.csv").drop(columns=list(TIMING_COLUMNS)) for d in (tmp_path / "torn", whole))

@@ -5,13 +5,14 @@ import pandas as pd
 import pytest
 import torch
 
-from algos.common import TIMING_COLUMNS
-from algos.config import ConfigError, run_config, validate_preset
-from algos.dac import (DACTD3, Discriminator, DiscriminatorReplayBuffer, DiscriminatorTrainer, absorbing_state,
+from algos.core.config import run_config, validate_preset
+from algos.core.errors import ConfigError
+from algos.core.tasks import get_task
+from algos.data.datasets import Dataset, Trajectory
+from algos.harness.context import TIMING_COLUMNS
+from algos.harness.run import evaluate_run, run
+from algos.methods.dac import (DACTD3, Discriminator, DiscriminatorReplayBuffer, DiscriminatorTrainer, absorbing_state,
                        configure, discriminator_loss, expert_data, gradient_penalty, make_generator, make_venv)
-from algos.datasets import Dataset, Trajectory
-from algos.run import evaluate_run, run
-from algos.tasks import get_task
 
 
 def _smoke_model(task: str, learning_starts: int) -> DACTD3:
@@ -171,7 +172,7 @@ def test_bad_dac_config_is_refused(override, message):
 
 
 def test_a_preset_listing_dac_needs_its_section():
-    from algos.config import load_preset
+    from algos.core.config import load_preset
 
     preset = {k: v for k, v in load_preset("dac").items() if k != "dac"}
     with pytest.raises(ConfigError, match="dac: missing"):

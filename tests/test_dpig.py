@@ -11,10 +11,13 @@ import torch
 import torch.nn.functional as F
 import yaml
 
-from algos.common import TIMING_COLUMNS, mlp
-from algos.config import ConfigError, run_config
-from algos.dpig import DPIG, Member, MemberRun, StackedMLP, TrainingDiverged
-from algos.run import run, run_batch
+from algos.core.config import run_config
+from algos.core.errors import ConfigError
+from algos.core.errors import TrainingDiverged
+from algos.harness.context import TIMING_COLUMNS
+from algos.harness.networks import mlp
+from algos.harness.run import run, run_batch
+from algos.methods.dpig import DPIG, Member, MemberRun, StackedMLP
 
 TINY = {"policy_hidden": [8, 8], "reward_hidden": [16, 16], "screening_hidden": [16, 16],
         "leaky_slope": 0.01, "lr": 1e-3, "rms_decay": 0.99, "rms_eps": 1e-10, "batch_size": 16,
@@ -236,16 +239,16 @@ def _flushes_denormals() -> bool:
 
 @pytest.mark.parametrize("flush", [True, False])
 def test_training_and_evaluation_use_the_run_float_mode(experts_root, tmp_path, monkeypatch, flush):
-    import algos.dpig
-    import algos.run
+    import algos.harness.run
+    import algos.methods.dpig
 
     out = _run(experts_root, tmp_path, "a", extra=[f"common.flush_denormal={str(flush).lower()}"])
     assert yaml.safe_load((out / "config.yaml").read_text())["flush_denormal"] is flush
     seen = []
-    monkeypatch.setattr(algos.dpig, "train_batch", lambda *args: seen.append(_flushes_denormals()))
+    monkeypatch.setattr(algos.methods.dpig, "train_batch", lambda *args: seen.append(_flushes_denormals()))
     _run(experts_root, tmp_path, "b", extra=[f"common.flush_denormal={str(flush).lower()}"])
-    monkeypatch.setattr(algos.run, "rollout_returns", lambda *args: seen.append(_flushes_denormals()) or [0.0])
-    algos.run.evaluate_run(out)
+    monkeypatch.setattr(algos.harness.run, "rollout_returns", lambda *args: seen.append(_flushes_denormals()) or [0.0])
+    algos.harness.run.evaluate_run(out)
     assert seen == [flush, flush] and not _flushes_denormals()
 
 
@@ -304,8 +307,8 @@ def test_nan_in_a_batch_stops_with_a_clear_error(experts_root, tmp_path, monkeyp
 
 
 def test_missing_inputs_and_changed_config_are_clear_errors(experts_root, tmp_path):
-    from algos.config import ConfigError
-    from algos.experts import ExpertFileError
+    from algos.core.errors import ConfigError
+    from algos.core.performance import ExpertFileError
 
     with pytest.raises(ExpertFileError, match="performance.json is missing"):
         run("ours", "reacher", 4, 0, "smoke", tmp_path / "x", experts_root=tmp_path / "nowhere")
@@ -341,7 +344,7 @@ def test_fast_update_matches_the_plain_algorithm(members):
 
 def test_tf_rmsprop_follows_tensorflows_update_rule():
     """rmsprop_tf: ms starts at 1, eps inside the root; two steps written out by hand."""
-    from algos.dpig import TFRMSprop
+    from algos.methods.dpig import TFRMSprop
 
     theta = torch.tensor([0.5, -1.0, 2.0], requires_grad=True)
     opt = TFRMSprop([theta], lr=0.1, alpha=0.9, eps=1e-3)
@@ -363,7 +366,7 @@ def test_tf_rmsprop_follows_tensorflows_update_rule():
 def test_reward_grad_penalty_adds_its_gradient_to_r_only():
     """reward_grad_penalty: R's step is grad(-K_r) + coef * grad(mean (||grad_x logit|| - 1)^2) at the
     interpolates drawn from the run's generator, written out here with a fresh autograd pass."""
-    from algos.dpig import reward_grad_penalty
+    from algos.methods.dpig.algorithm import reward_grad_penalty
 
     coef = 10.0
     agent, ref = make_agent(reward_grad_penalty=coef), make_agent()
@@ -434,7 +437,7 @@ def test_a_members_run_does_not_depend_on_its_batch(experts_root, tmp_path):
 
 def test_run_directories_of_a_batch_follow_the_out_template():
     from algos.cli import member_dirs
-    from algos.config import ConfigError
+    from algos.core.errors import ConfigError
 
     members = [("ours", 0), ("ours", 1), ("ours_int", 0)]
     assert member_dirs(Path("r/{algo}-wide/seed{seed}"), members) == [
@@ -447,18 +450,20 @@ def test_run_directories_of_a_batch_follow_the_out_template():
         member_dirs(Path("r/{task}/{seed}"), members)
 
 
-def test_shared_clock_gives_each_member_its_share():
-    from algos.dpig import MemberRun, SharedClock
+def test_a_batch_charges_each_member_its_share_of_the_cpu_time():
+    from algos.harness.context import RunContext
+    from algos.methods.dpig.batch import start_clocks, stop_clocks
 
-    runs = [MemberRun({}, tmp, {}, None) for tmp in ("a", "b", "c")]
-    clock = SharedClock()
+    cfg = {"algo": "ours", "task": "reacher", "ds": 4, "seed": 0}
+    runs = [MemberRun(RunContext(cfg, Path(tmp), {}, ()), None) for tmp in ("a", "b", "c")]
     cpu0 = time.process_time()
-    clock.start()
+    start_clocks(runs[:2])  # c does not train in this stretch
     sum(i * i for i in range(300_000))
-    clock.charge(runs[:2])  # c did not train in this stretch
+    stop_clocks(runs[:2])
     spent = time.process_time() - cpu0
-    assert runs[0].cpu_s == runs[1].cpu_s and runs[2].cpu_s == 0.0
-    assert runs[0].cpu_s == pytest.approx(spent / 2, rel=0.2) and runs[0].wall_s > runs[0].cpu_s
+    cpu = [r.ctx.clock.cpu_s for r in runs]
+    assert cpu[0] == pytest.approx(cpu[1], rel=0.05) and cpu[2] == 0.0
+    assert cpu[0] == pytest.approx(spent / 2, rel=0.2) and runs[0].ctx.clock.wall_s > cpu[0]
 
 
 def test_kill_and_resume_of_a_batch_gives_the_same_logs(experts_root, tmp_path, monkeypatch):
@@ -502,7 +507,7 @@ def test_nan_in_one_member_stops_that_member_only(experts_root, tmp_path, monkey
         (nan[k] / "log.csv").unlink()
     monkeypatch.setattr(DPIG, "update", original)
     trained = []
-    monkeypatch.setattr("algos.dpig.MemberRun.done", lambda self, _done=MemberRun.done: (
+    monkeypatch.setattr("algos.methods.dpig.batch.MemberRun.done", lambda self, _done=MemberRun.done: (
         trained.append(self.cfg["seed"]) or _done(self)))
     _run_batch(experts_root, tmp_path, "nan")
     assert set(trained) == {1}
@@ -516,7 +521,7 @@ def test_a_batch_of_runs_that_differ_in_other_settings_is_refused(experts_root, 
                                           r"ours seed1 differ in dpig.lr"):
         run_batch([("ours", 0), ("ours", 1)], "reacher", 4, "smoke", experts_root=experts_root,
                   member_overrides=[[], ["dpig.lr=0.5"]])
-    with pytest.raises(ConfigError, match="only Ours-family runs .* not bc"):
+    with pytest.raises(ConfigError, match=r"only the methods config/methods.yaml marks batched \(ours, ours_nossf, ours_int\) .* not bc"):
         run_batch([("ours", 0), ("bc", 0)], "reacher", 4, "smoke", experts_root=experts_root)
     with pytest.raises(ConfigError, match="lists a run twice"):
         run_batch([("ours", 0), ("ours", 0)], "reacher", 4, "smoke", experts_root=experts_root)
@@ -531,7 +536,7 @@ def test_a_members_state_is_a_single_runs_state():
     """A member's part of a batch checkpoint has a single run's format (state dicts of an ``mlp``, a
     ``DeterministicPolicy`` and their optimisers), and a batch of one resumed from it goes on as the
     member does (in either direction, so single runs and batches resume from each other)."""
-    from algos.common import DeterministicPolicy
+    from algos.harness.networks import DeterministicPolicy
 
     batch = make_agent(members=VARIANTS)
     for _ in range(5):
@@ -575,18 +580,19 @@ def test_the_averaged_policy_is_the_bias_corrected_moving_average_of_the_weights
 
 @pytest.mark.parametrize("optimizer", ["rmsprop", "rmsprop_tf"])
 def test_the_public_fallbacks_of_the_private_kernels_compute_the_same_update(optimizer, monkeypatch):
-    """With none of the private kernels (``algos.dpig.FAST``: the fused Adam step, the foreach
+    """With none of the private kernels (``algos.methods.dpig.FAST``: the fused Adam step, the foreach
     operations, the leaky ReLU backward) the update goes through public operations: TensorFlow's
     RMSProp and the backward give the same bits, PyTorch's RMSProp the same parameters to float
     rounding (the fused kernel orders its arithmetic otherwise) after 50 updates."""
-    import algos.dpig
+    from algos.methods.dpig.optim import FAST
 
-    kernels, public_only = dict(algos.dpig.FAST), dict.fromkeys(algos.dpig.FAST)
+    kernels, public_only = dict(FAST), dict.fromkeys(FAST)
     assert all(k is not None and k is not False for k in kernels.values())  # this torch has them all
     fast, public = make_agent(members=VARIANTS, optimizer=optimizer), make_agent(members=VARIANTS, optimizer=optimizer)
     for _ in range(50):
         for agent, chosen in ((fast, kernels), (public, public_only)):
-            monkeypatch.setattr(algos.dpig, "FAST", chosen)
+            for key, kernel in chosen.items():  # the one table that optim.py and stacked.py read
+                monkeypatch.setitem(FAST, key, kernel)
             agent.update()
     for name in ("policy", "reward_net", "screening_net"):
         for a, b in zip(getattr(fast, name).parameters(), getattr(public, name).parameters()):
@@ -643,20 +649,20 @@ def test_a_bfloat16_members_bits_do_not_depend_on_its_batch():
                  r"common.precision=float32"),
 ])
 def test_bfloat16_where_it_cannot_run_is_refused(algo, overrides, message, experts_root, tmp_path, monkeypatch):
-    import algos.common
-    import algos.run
+    import algos.harness.precision
+    import algos.harness.run
 
-    monkeypatch.setattr(algos.run, "bfloat16_missing",
-                        lambda device: algos.common.bfloat16_missing(device, cpuinfo="flags : fpu avx2 avx512f"))
+    monkeypatch.setattr(algos.harness.run, "bfloat16_missing",
+                        lambda device: algos.harness.precision.bfloat16_missing(device, cpuinfo="flags : fpu avx2 avx512f"))
     monkeypatch.setattr("platform.machine", lambda: "x86_64")
     with pytest.raises(ConfigError, match=message):
         run(algo, "reacher", 4, 0, "smoke", tmp_path / "r", overrides=["common.precision=bfloat16", *overrides],
             experts_root=experts_root)
-    assert algos.common.bfloat16_missing("cpu", cpuinfo="flags : fpu avx512f amx_bf16") is None
+    assert algos.harness.precision.bfloat16_missing("cpu", cpuinfo="flags : fpu avx512f amx_bf16") is None
 
 
 def test_a_bfloat16_run_records_its_precision_and_its_policy_evaluates_as_it_trained(experts_root, tmp_path):
-    from algos.run import evaluate_run
+    from algos.harness.run import evaluate_run
 
     out = _run(experts_root, tmp_path, "bf16", extra=["common.precision=bfloat16"])
     assert yaml.safe_load((out / "config.yaml").read_text())["precision"] == "bfloat16"

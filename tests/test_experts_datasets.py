@@ -4,10 +4,11 @@ import zipfile
 import numpy as np
 import pytest
 
-from algos.datasets import _npz_bytes, load_dataset, sample_dataset
-from algos.experts import (LOG_FILE, MODEL_FILE, PERF_FILE, STATS_FILE, ExpertFileError, load_expert,
-                           read_performance)
-from algos.io import DatasetError, dataset_file
+from algos.core.errors import DatasetError
+from algos.core.files import dataset_file
+from algos.core.performance import MODEL_FILE, PERF_FILE, STATS_FILE, ExpertFileError, read_performance
+from algos.data.datasets import _npz_bytes, load_dataset, sample_dataset
+from algos.data.experts import LOG_FILE, load_expert
 
 
 def test_tiny_training_writes_every_expert_file(experts_root):
@@ -34,7 +35,7 @@ def test_a_stale_performance_file_is_refused(experts_root, tmp_path):
 
 
 def test_model_selection_keeps_the_best_chunk(experts_root):
-    from algos.experts import SELECTION_FILE, expert_settings, rollout_returns
+    from algos.data.experts import SELECTION_FILE, expert_settings, rollout_returns
 
     rows = [r.split(",") for r in (experts_root / "reacher" / SELECTION_FILE).read_text().splitlines()[1:]]
     assert [int(t) for t, _ in rows] == [512, 1024]
@@ -134,7 +135,7 @@ def test_loader_refuses_missing_corrupt_and_too_many(experts_root, tmp_path):
 
 def test_same_seed_trains_the_same_expert(experts_root, tmp_path):
     from tests.conftest import TINY_TRPO
-    from algos.experts import expert_settings, train_expert
+    from algos.data.experts import expert_settings, train_expert
 
     out = train_expert("reacher", tmp_path / "again", expert_settings("reacher", **TINY_TRPO), seed=0)
     obs = np.random.default_rng(1).normal(size=(16, 10))
@@ -146,8 +147,8 @@ def test_same_seed_trains_the_same_expert(experts_root, tmp_path):
 def test_killed_expert_training_resumes_from_its_last_chunk(tmp_path, monkeypatch):
     from sb3_contrib import TRPO
 
-    from algos import experts
-    from algos.experts import SELECTION_FILE, expert_settings, train_expert
+    from algos.data import experts
+    from algos.data.experts import SELECTION_FILE, expert_settings, train_expert
     from tests.conftest import TINY_TRPO
 
     original, calls = TRPO.learn, {"n": 0}

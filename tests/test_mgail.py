@@ -7,11 +7,11 @@ import pandas as pd
 import torch
 import torch.nn.functional as F
 
-from algos.common import TIMING_COLUMNS
-from algos.gail import Discriminator
-from algos.mgail import ForwardModel, GaussianPolicy, imagined_return, policy_step
-from algos.run import run
-from algos.tasks import make_env
+from algos.core.tasks import make_env
+from algos.harness.context import TIMING_COLUMNS
+from algos.harness.run import run
+from algos.methods.gail import Discriminator
+from algos.methods.mgail import ForwardModel, GaussianPolicy, imagined_return, policy_step
 
 
 def _transitions(n=600, seed=0):

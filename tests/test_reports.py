@@ -4,7 +4,7 @@ import time
 
 import pandas as pd
 
-from algos.reports import curve_figure, table1_markdown
+from algos.analysis.reports import curve_figure, table1_markdown
 
 
 def test_table1_markdown_rounds_and_names_each_cells_criterion():
@@ -45,7 +45,7 @@ def test_comparison_puts_dac_beside_the_other_presets_methods(tmp_path, monkeypa
     """The dac preset's `compare_with` (laptop: ours, gail, bc): DAC's runs and laptop's GAIL in one
     table, GAIL's interactions to PRR 0.9 over DAC's (a lower bound from GAIL's budget where GAIL
     never reached it), and laptop's methods not listed left out."""
-    from algos.reports import comparison_report
+    from algos.analysis.reports import comparison_report
 
     monkeypatch.chdir(tmp_path)
     for seed in (0, 1):
@@ -84,7 +84,7 @@ def _log_run(root, task, algo, seed, prr, prr_avg=None, every=5000, preset="six_
 def test_an_averaged_policy_is_tabulated_as_a_method_of_its_own(tmp_path, monkeypatch):
     """Ours' averaged policy (prr_avg) gets its own labelled rows right after Ours' in the final and
     interactions tables; a method without one (BC) gets none."""
-    from algos.reports import final_table, interactions_table
+    from algos.analysis.reports import final_table, interactions_table
 
     monkeypatch.chdir(tmp_path)
     for seed in (0, 1, 2):
@@ -99,7 +99,7 @@ def test_an_averaged_policy_is_tabulated_as_a_method_of_its_own(tmp_path, monkey
 
 
 def test_run_status_lists_finished_partial_and_missing_runs(tmp_path, monkeypatch):
-    from algos.reports import run_status, run_status_markdown
+    from algos.analysis.reports import run_status, run_status_markdown
 
     monkeypatch.chdir(tmp_path)
     _log_run(tmp_path, "reacher", "ours", 0, [0.0, 0.9])

@@ -2,7 +2,7 @@
 
 import pytest
 
-from algos.run import evaluate_run, run
+from algos.harness.run import evaluate_run, run
 
 SMOKE = {"ours": [], "bc": [], "gail": ["gail.iterations=2", "gail.steps_per_iter=256", "common.eval_every=256"],
          "mgail": ["mgail.iterations=2"]}
@@ -21,3 +21,17 @@ def test_unfinished_run_directory_is_a_clear_error(tmp_path):
     (tmp_path / "config.yaml").write_text("algo: ours\n")
     with pytest.raises(FileNotFoundError, match="not a finished run directory: no log.csv, policy.pt"):
         evaluate_run(tmp_path)
+
+
+COMMITTED = ["results/laptop/reacher/ds4/ours/seed0", "results/laptop/reacher/ds4/ours_nossf/seed0",
+             "results/laptop/reacher/ds4/ours_int/seed0", "results/laptop/reacher/ds4/bc/seed0",
+             "results/laptop/reacher/ds4/gail/seed0", "results/laptop/hopper/ds4/mgail/seed0",
+             "results/dac/reacher/ds4/dac/seed0", "results/six_tasks/reacher/ds4/bc_stochastic/seed0"]
+
+
+@pytest.mark.parametrize("run_dir", COMMITTED)
+def test_a_committed_runs_policy_reproduces_its_last_logged_return(run_dir):
+    """The committed runs stay valid as the code moves: each method's saved policy, loaded by today's
+    code from its config.yaml and policy.pt, scores exactly the last row of its log.csv."""
+    result = evaluate_run(run_dir)
+    assert result["return_mean"] == result["logged_return_mean"]

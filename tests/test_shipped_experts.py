@@ -4,9 +4,9 @@ from pathlib import Path
 
 import pytest
 
-from algos.experts import read_performance
-from algos.reports import README_TABLE2, experts_markdown
-from algos.tasks import TASKS
+from algos.analysis.reports import README_TABLE2, experts_markdown
+from algos.core.performance import read_performance
+from algos.core.tasks import TASKS
 
 REPO = Path(__file__).resolve().parent.parent
 SHIPPED = [t for t in TASKS if (REPO / "experts" / t / "performance.json").is_file()]

@@ -4,13 +4,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from algos import claims, study
-from algos.config import ConfigError, load_preset, run_config
+from algos.analysis import claims, study
+from algos.core import study_plan
+from algos.core.config import load_preset, run_config
+from algos.core.errors import ConfigError
 
 
 @pytest.fixture()
 def preset(tmp_path, monkeypatch):
-    monkeypatch.setattr(study, "ROOT", tmp_path / "results" / "study")
+    monkeypatch.setattr(study_plan, "ROOT", tmp_path / "results" / "study")
     return load_preset("study")
 
 
@@ -23,61 +25,63 @@ def _write_log(run, prr_values, every=5000):
 
 def test_area_under_prr_is_the_mean_of_the_curve():
     log = pd.DataFrame({"interactions": [0, 10, 30], "prr": [0.0, 1.0, 1.0]})
-    assert study.area_under_prr(log) == pytest.approx((5 + 20) / 30)
+    assert study_plan.area_under_prr(log) == pytest.approx((5 + 20) / 30)
 
 
 def test_variant_changes_resolve_into_the_run_config(preset):
     s = preset["study"]
-    assert study.variant_changes(s, "paper") == []
-    changes = study.variant_changes(s, "obsnorm__wide")
+    assert study_plan.variant_changes(s, "paper") == []
+    changes = study_plan.variant_changes(s, "obsnorm__wide")
     assert "dpig.obs_norm=expert" in changes and "dpig.max_interactions=200000" in changes
     cfg = run_config("study", "ours", "hopper", 4, 0, changes)
     assert cfg["dpig"]["reward_hidden"] == [1000, 1000] and cfg["dpig"]["obs_norm"] == "expert"
-    assert "--set 'dpig.reward_hidden=[1000, 1000]'" in study.set_flags(s, "paper__wide")
+    assert "--set 'dpig.reward_hidden=[1000, 1000]'" in study_plan.set_flags(s, "paper__wide")
     with pytest.raises(ConfigError, match="'nosuch' is not in the preset's study.variants"):
-        study.variant_changes(s, "nosuch")
+        study_plan.variant_changes(s, "nosuch")
     with pytest.raises(ConfigError, match="no phase2 entry 'huge'"):
-        study.variant_changes(s, "paper__huge")
+        study_plan.variant_changes(s, "paper__huge")
 
 
 def test_batch_jobs_name_only_the_missing_seeds_of_a_variant(preset):
     """A variant's Ours-family seeds are one job; once some are finished, the job names only the
     others (Snakemake deletes a job's outputs before it runs); BC is never batched."""
-    runs = study.phase1_runs(preset)
-    jobs = study.batches(runs)
+    runs = study_plan.phase1_runs(preset)
+    jobs = study_plan.batches(runs)
     assert all(len({(r.task, r.ds, r.algo, r.variant) for r in job}) == 1 for job in jobs)
     assert all(r.algo != "bc" for job in jobs for r in job)
     assert sorted((r.task, r.variant, r.seed) for job in jobs for r in job) == sorted(
         (r.task, r.variant, r.seed) for r in runs if r.algo != "bc")
     paper = [r for r in runs if r.task == "hopper" and r.variant == "paper"]
     _write_log(paper[0], [0.1, 0.2])
-    job = next(j for j in study.batches(runs) if j[0].task == "hopper" and j[0].variant == "paper")
+    job = next(j for j in study_plan.batches(runs) if j[0].task == "hopper" and j[0].variant == "paper")
     assert [r.seed for r in job] == [1, 2]
     for run in paper[1:]:
         _write_log(run, [0.1, 0.2])
-    job = next(j for j in study.batches(runs) if j[0].task == "hopper" and j[0].variant == "paper")
+    job = next(j for j in study_plan.batches(runs) if j[0].task == "hopper" and j[0].variant == "paper")
     assert [r.seed for r in job] == [0, 1, 2]  # all finished: the job that made them
 
 
 def test_a_variant_reads_the_demos_its_changes_ask_for(preset):
-    assert study.demos_path(preset, "hopper", "paper") == "experts/hopper/demos.npz"
-    assert study.demos_path(preset, "hopper", "tf2017__long") == "experts/hopper/demos_stochastic.npz"
+    assert study_plan.demos_path(preset, "hopper", "paper") == "experts/hopper/demos.npz"
+    assert study_plan.demos_path(preset, "hopper", "tf2017__long") == "experts/hopper/demos_stochastic.npz"
 
 
 def test_phase2_waits_for_phase1_then_takes_the_best_candidates(preset):
-    first = study.planned_runs(preset)
+    first = study_plan.planned_runs(preset)
     p1 = preset["study"]["phase1"]
-    assert {r.phase for r in first} == {"1", "1b", "bc"}
+    assert {r.phase for r in first} == {"1", "1b", "bc", "precision"}
     assert len([r for r in first if r.phase == "1"]) == len(p1["variants"]) * len(preset["seeds"])
-    assert study.ranking(preset) is None
+    pr = preset["study"]["precision"]  # the bfloat16 variant beside its float32 base, which phase 1 and 1b run
+    assert {(r.task, r.variant) for r in first if r.phase == "precision"} == {(t, pr["variant"]) for t in pr["tasks"]}
+    assert study_plan.ranking(preset) is None
     # phase 1 finished: obsnorm_gp (beyond the paper) scores highest, then rmsprop_tf, then obsnorm
     score = {"obsnorm_gp": 0.6, "rmsprop_tf": 0.5, "obsnorm": 0.4}
     for run in first:
         if run.phase == "1":
             _write_log(run, [0.0, score.get(run.variant, 0.1), score.get(run.variant, 0.1)])
-    ranked = study.ranking(preset)
+    ranked = study_plan.ranking(preset)
     assert [v for v, _ in ranked[:3]] == ["obsnorm_gp", "rmsprop_tf", "obsnorm"]
-    later = [r for r in study.planned_runs(preset) if r.phase not in {"1", "1b", "bc"}]
+    later = [r for r in study_plan.planned_runs(preset) if r.phase not in {"1", "1b", "bc", "precision"}]
     ablations = {(r.algo, r.variant) for r in later if r.phase == "ablation"}
     assert ablations == {("ours_nossf", "rmsprop_tf"), ("ours_int", "rmsprop_tf")}  # best *candidate*
     long = {r.variant for r in later if r.phase == "2 long"}
@@ -86,7 +90,7 @@ def test_phase2_waits_for_phase1_then_takes_the_best_candidates(preset):
 
 
 def test_study_report_lists_every_variant_and_what_is_left(preset, tmp_path):
-    runs = [r for r in study.planned_runs(preset) if r.phase == "1" and r.variant in ("paper", "obsnorm")]
+    runs = [r for r in study_plan.planned_runs(preset) if r.phase == "1" and r.variant in ("paper", "obsnorm")]
     for run in runs:
         _write_log(run, [0.0, 0.3, 0.6] if run.variant == "obsnorm" else [0.0, 0.1, 0.2])
     table = study.summary(preset)
@@ -99,11 +103,11 @@ def test_study_report_lists_every_variant_and_what_is_left(preset, tmp_path):
 
 
 def test_an_unfinished_runs_partial_log_is_reported_as_partial_until_its_log_csv(preset):
-    first = study.planned_runs(preset)
+    first = study_plan.planned_runs(preset)
     for run in first:
         if run.phase == "1":
             _write_log(run, [0.0, 0.2, 0.3])
-    wide = [r for r in study.planned_runs(preset) if r.phase == "2 wide"]
+    wide = [r for r in study_plan.planned_runs(preset) if r.phase == "2 wide"]
     assert len(wide) == 3
     for run in wide:  # stopped at 10k of the phase's 200k: evaluations so far and the run's config
         _write_log(run, [0.0, 0.5, 0.95])
@@ -117,9 +121,9 @@ def test_an_unfinished_runs_partial_log_is_reported_as_partial_until_its_log_csv
     text = study.markdown(preset, table)
     assert f"{wide[1].out}` (phase 2 wide): partial, evaluated to 10,000 of 200,000 interactions" in text
     assert f"{wide[0].out}` (phase 2 wide)" not in text
-    assert study.ranking(preset) is not None  # a partial log never counts as a finished run
-    table.to_csv(study.ROOT / "study.csv", index=False)
-    lines = claims.study_lines(study.ROOT / "study.csv")
+    assert study_plan.ranking(preset) is not None  # a partial log never counts as a finished run
+    table.to_csv(study_plan.ROOT / "study.csv", index=False)
+    lines = claims.study_lines(study_plan.ROOT / "study.csv")
     assert any(f"`{row['variant']}` (3 seeds, 2 of them partial, so far" in line for line in lines)
 
 
@@ -222,3 +226,23 @@ def test_claims_report_the_averaged_policy_beside_ours():
     assert "final PRR 0.50; its averaged policy (beyond the paper) 0.93" in c1.text
     _, (c2,) = claims.claim_c2(laptop, final, inter, t1, runs)
     assert "Ours 40,000 (its averaged policy, beyond the paper: 60,000)" in c2.text
+
+
+def test_the_precision_check_compares_each_precision_with_the_others_seed_range(preset):
+    from algos.analysis import precision
+
+    p = preset["study"]["precision"]
+    curves = {p["base"]: [[0.0, 0.5, 0.9], [0.0, 0.6, 1.0], [0.0, 0.4, 0.8]],  # final 0.8..1.0, mean 0.9
+              p["variant"]: [[0.0, 0.5, 0.85], [0.0, 0.5, 0.95], [0.0, 0.6, 0.9]]}
+    for variant, prrs in curves.items():
+        for seed, values in enumerate(prrs):
+            _write_log(study_plan.StudyRun("1", "hopper", 4, "ours", variant, seed), values)
+    frame = precision.table(preset)
+    assert len(frame) == 6 and set(frame.precision) == {"float32", "bfloat16"}
+    assert precision.within_spread(frame)
+    assert frame[frame.precision == "float32"]["to 0.9"].tolist() == [10000.0, 10000.0, float("inf")]
+    text = precision.markdown(preset, frame)
+    assert "| hopper | bfloat16 | 3 | 0.90 [0.85, 0.95] |" in text and "hopper: the difference is within" in text
+    assert "| halfcheetah | bfloat16 | 0 | not run yet |" in text
+    shifted = frame.assign(final=np.where(frame.precision == "bfloat16", frame.final - 0.5, frame.final))
+    assert not precision.within_spread(shifted)

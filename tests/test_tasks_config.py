@@ -1,8 +1,9 @@
 import gymnasium as gym
 import pytest
 
-from algos.config import ConfigError, load_preset, run_config
-from algos.tasks import TASKS, UnknownTaskError, get_task
+from algos.core.config import load_preset, run_config
+from algos.core.errors import ConfigError
+from algos.core.tasks import TASKS, UnknownTaskError, get_task
 
 
 @pytest.mark.parametrize("name", list(TASKS))
@@ -64,8 +65,8 @@ def test_command_line_override_beats_task_override():
 def test_method_registry_and_schema_name_the_same_methods():
     import yaml
 
-    from algos.config import CONFIG_DIR, DISPLAY_NAMES, SECTION
-    from algos.methods import METHODS
+    from algos.core.config import CONFIG_DIR, DISPLAY_NAMES, SECTION
+    from algos.core.registry import METHODS
 
     schema = yaml.safe_load((CONFIG_DIR / "schema.yaml").read_text())
     assert list(METHODS) == schema["properties"]["algos"]["items"]["enum"]
@@ -74,7 +75,7 @@ def test_method_registry_and_schema_name_the_same_methods():
 
 
 def test_bad_registry_entry_is_refused_by_name(tmp_path):
-    from algos.methods import METHODS, load_methods
+    from algos.core.registry import METHODS, load_methods
 
     (tmp_path / "methods.yaml").write_text("tiny: {display: Tiny, section: tiny, module: algos.tiny}\n")
     with pytest.raises(ValueError, match=r"'tiny' needs the fields .* missing \['color'\]"):

@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from algos.common import LOG_COLUMNS
+from algos.harness.context import LOG_COLUMNS
 from tests.conftest import REPO
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
@@ -37,7 +37,7 @@ def add_method_as_documented(repo: Path) -> None:
     """The steps of docs/adding-a-method.md: the example module, then every block of the page that
     follows a `merge-into` marker, merged into the file it names."""
     doc = (REPO / "docs" / "adding-a-method.md").read_text()
-    shutil.copy2(REPO / "docs" / "examples" / "mean_action.py", repo / "algos" / "mean_action.py")
+    shutil.copy2(REPO / "docs" / "examples" / "mean_action.py", repo / "algos" / "methods" / "mean_action.py")
     blocks = re.findall(r"<!-- merge-into: (\S+) -->\n```yaml\n(.*?)```", doc, flags=re.S)
     assert {name for name, _ in blocks} == {"config/methods.yaml", "config/schema.yaml",
                                             "config/presets/smoke.yaml"}
@@ -132,8 +132,8 @@ def test_dry_run_lists_the_grid(preset, runs, batches):
 def test_dry_run_lists_the_study():
     """BC runs one by one; each variant's Ours-family seeds as one batch job, whose shell command
     names every seed it trains and the variant's changes."""
-    from algos.config import load_preset
-    from algos.study import batches, planned_runs
+    from algos.core.study_plan import batches, planned_runs
+    from algos.core.config import load_preset
 
     result = _snakemake(REPO, "-n", "--forceall", "study", "--config", "preset=study")
     assert result.returncode == 0, result.stderr[-3000:]
@@ -203,8 +203,8 @@ def test_a_fresh_clone_keeps_the_committed_files_byte_for_byte(tmp_path):
 
 
 def test_what_the_workflow_imports_does_not_load_torch():
-    """Every `algos` module the Snakefile and its rule files import (read off their import lines)
-    imports without torch, so a dry run never pays for loading it."""
+    """The Snakefile and its rule files import `algos.core` modules only (read off their import lines),
+    and those import without torch, so a dry run never pays for loading it."""
     sources = [REPO / "Snakefile", *sorted((REPO / "rules").glob("*.smk"))]
     modules = set()
     for source in sources:
@@ -212,9 +212,10 @@ def test_what_the_workflow_imports_does_not_load_torch():
             found = re.match(r"\s*from (algos(?:\.\w+)*) import (.+)", line) or re.match(r"\s*import (algos(?:\.\w+)*)", line)
             if found:
                 modules.add(found.group(1))
-                if found.group(1) == "algos":  # from algos import study
-                    modules |= {f"algos.{name.split(' as ')[0].strip()}" for name in found.group(2).split(",")}
-    assert {"algos.config", "algos.io", "algos.study"} <= modules
+                if found.group(1) in ("algos", "algos.core"):  # from algos.core import study_plan
+                    modules |= {f"{found.group(1)}.{name.split(' as ')[0].strip()}" for name in found.group(2).split(",")}
+    assert {"algos.core.config", "algos.core.files", "algos.core.study_plan"} <= modules
+    assert all(m.startswith("algos.core") for m in modules), modules  # the workflow reads the core layer only
     code = f"import sys, importlib; [importlib.import_module(m) for m in {sorted(modules)!r}]; print('torch' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                           cwd=REPO).stdout.strip() == "False"

@@ -66,9 +66,12 @@ study:
                                                   common.demos=stochastic, dpig.leaky_slope=0.2]}
     obsnorm_gp: {label: "(7) (2) + gradient penalty 10 on R (beyond the paper)", beyond_paper: true,
                  set: [dpig.obs_norm=expert, dpig.reward_grad_penalty=10.0]}
+    obsnorm_bf16: {label: "(2) in bfloat16 products", set: [dpig.obs_norm=expert, common.precision=bfloat16]}
   phase1: {task: hopper, algo: ours, variants: [paper, obsnorm, rmsprop_tf, stochastic, leaky02, tf2017, obsnorm_gp],
            candidates: [paper, obsnorm, rmsprop_tf, stochastic, leaky02, tf2017], ablations: [ours_nossf, ours_int]}
   phase1b: {tasks: [halfcheetah, walker2d], algo: ours, variants: [paper, obsnorm]}
+  # (2) again with common.precision: bfloat16, beside (2)'s float32 runs (results/study/precision.md)
+  precision: {tasks: [hopper, halfcheetah], algo: ours, base: obsnorm, variant: obsnorm_bf16}
   phase2:
     long: {best: 2, set: [dpig.max_interactions=500000], also_if_better: obsnorm_gp}
     wide: {best: 1, set: ["dpig.reward_hidden=[1000, 1000]", "dpig.screening_hidden=[1000, 1000]",

@@ -1,6 +1,6 @@
 """Mean action: a policy that plays the expert data's mean action in every state.
 
-The worked example of docs/adding-a-method.md, copied to ``algos/mean_action.py`` when registered. It
+The worked example of docs/adding-a-method.md, copied to ``algos/methods/mean_action.py`` when registered. It
 learns nothing from the states, so it is a floor any imitation method should clear. It never acts in
 the environment while training, so its rows log ``interactions = 0`` (as BC's do), and Figure 1 draws
 its final PRR as a level line.
@@ -14,8 +14,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from algos.common import RunLog, TrainingClock, evaluate, prr
-from algos.datasets import Dataset
+from algos.data.datasets import Dataset
+from algos.harness.context import RunContext
 
 EXTRA_COLUMNS = ("action_norm",)  # log.csv's columns after the shared ones
 
@@ -33,20 +33,14 @@ class MeanAction(nn.Module):
 
 def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None:
     """Fit, evaluate once, and write ``log.csv`` and ``policy.pt`` into ``run_dir``."""
-    settings, clock = cfg["mean_action"], TrainingClock()
+    ctx = RunContext(cfg, run_dir, performance, EXTRA_COLUMNS)
+    ctx.clock.start()
     _, actions = dataset.states_actions()
-    policy = MeanAction(settings["action_scale"] * actions.mean(axis=0))
-    clock.pause()  # evaluation is not training time
-    returns = evaluate(cfg["task"], policy, cfg["eval_episodes"], cfg["eval_seed"], torch.device(cfg["device"]))
-    cpu_s, wall_s = clock.read()
-    mean = float(np.mean(returns))
-    log = RunLog(run_dir, EXTRA_COLUMNS)
-    log.append({"interactions": 0, "episodes": 0, "updates": 0, "cpu_time_s": round(cpu_s, 3),
-                "wall_time_s": round(wall_s, 3), "return_mean": mean, "return_std": float(np.std(returns)),
-                "prr": prr(mean, performance), "action_norm": float(policy.action.norm())},
-               tag=f"mean_action {cfg['task']} ds{cfg['ds']} seed{cfg['seed']}", rate=0.0)
+    policy = MeanAction(cfg["mean_action"]["action_scale"] * actions.mean(axis=0))
+    returns = ctx.evaluate(policy, torch.device(cfg["device"]))  # the clock stands still meanwhile
+    ctx.log_row({"interactions": 0, "episodes": 0, "updates": 0}, returns, action_norm=float(policy.action.norm()))
     torch.save({"action": policy.action}, run_dir / "policy.pt")
-    log.finish()
+    ctx.finish()
 
 
 def load_policy(run_dir: Path, cfg: dict):

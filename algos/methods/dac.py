@@ -46,12 +46,11 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
-from algos.common import RunLog, TrainingClock, expert_pairs, obs_stats, prr, tanh_mlp
-from algos.datasets import Dataset
-from algos.dpig import TRAIN_SEED_OFFSET, TrainingDiverged
-from algos.experts import rollout_returns
-from algos.io import save_checkpoint
-from algos.tasks import get_task, make_env
+from algos.core.errors import TrainingDiverged
+from algos.core.tasks import get_task, make_env
+from algos.data.datasets import Dataset
+from algos.harness.context import TRAIN_SEED_OFFSET, RunContext
+from algos.harness.networks import expert_pairs, obs_stats, tanh_mlp
 
 STAT_NAMES = ("disc_loss", "grad_penalty", "disc_expert_acc", "disc_gen_acc", "gen_reward_mean", "critic_loss")
 EXTRA_COLUMNS = (*STAT_NAMES, "absorbing_reward", "true_ep_return")
@@ -358,17 +357,17 @@ def generator_actor(policy: TD3Policy, mean: np.ndarray, std: np.ndarray):
     return act
 
 
-def checkpoint_state(model: DACTD3, trainer: DiscriminatorTrainer, log: RunLog, clock: TrainingClock) -> dict:
+def checkpoint_state(model: DACTD3, trainer: DiscriminatorTrainer) -> dict:
     """A checkpoint's content (one file): the TD3 model (SB3's ``save``) and replay buffer (SB3's
-    ``save_replay_buffer``) as bytes, the discriminator, the log rows, the clock and the generators."""
+    ``save_replay_buffer``) as bytes, the discriminator and the generators (the run context adds the
+    log rows and the clock)."""
     with tempfile.TemporaryDirectory() as tmp:
         zip_path, buffer_path = Path(tmp) / "td3.zip", Path(tmp) / "replay.pkl"
         model.save(zip_path)
         model.save_replay_buffer(buffer_path)
         state = {"model": zip_path.read_bytes(), "replay_buffer": buffer_path.read_bytes()}
-    state.update(episodes=model._episode_num, trainer=trainer.state_dict(), rows=log.rows,
-                 clock=(clock.cpu_s, clock.wall_s), torch_rng=torch.get_rng_state(), np_rng=np.random.get_state(),
-                 action_space_rng=model.action_space.np_random.bit_generator.state)
+    state.update(episodes=model._episode_num, trainer=trainer.state_dict(), torch_rng=torch.get_rng_state(),
+                 np_rng=np.random.get_state(), action_space_rng=model.action_space.np_random.bit_generator.state)
     return state
 
 
@@ -393,51 +392,40 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     torch.manual_seed(seed)
     trainer = DiscriminatorTrainer(Discriminator(spec.obs_dim + 1 + spec.act_dim, d["disc_hidden"]), d["disc_lr"],
                                    expert, d["batch_size"], d["grad_penalty"], spec.obs_dim, spec.act_dim)
-    ckpt_path, base_seed = run_dir / "checkpoint.pt", seed * 1_000_000 + TRAIN_SEED_OFFSET
-    log, clock = RunLog(run_dir, EXTRA_COLUMNS), TrainingClock()
-    if ckpt_path.exists():
-        state = torch.load(ckpt_path, weights_only=False)
+    base_seed = seed * 1_000_000 + TRAIN_SEED_OFFSET
+    ctx = RunContext(cfg, run_dir, performance, EXTRA_COLUMNS)
+    state = ctx.restore()
+    if state:
         model = load_checkpoint(state, make_venv(task, mean, std, base_seed, state["episodes"]), trainer)
-        log, clock = RunLog(run_dir, EXTRA_COLUMNS, state["rows"]), TrainingClock(*state["clock"])
-        print(f"[dac {task}] resuming at {model.num_timesteps} interactions")
     else:
         # room for the interactions and one absorbing transition per terminated episode
         model = make_generator(d, make_venv(task, mean, std, base_seed, 0), seed, min(d["buffer_size"], 2 * total))
     configure(model, d, trainer)
-    tag = f"dac {task} ds{cfg['ds']} seed{seed}"
     act = generator_actor(model.policy, mean, std)
 
     def log_row() -> None:
-        clock.pause()
-        returns = rollout_returns(task, act, cfg["eval_episodes"], cfg["eval_seed"])
-        cpu_s, wall_s = clock.read()
-        ret, episodes = float(np.mean(returns)), list(model.ep_info_buffer or [])
-        if not np.isfinite(ret):
-            raise TrainingDiverged(f"{tag}: non-finite evaluation return at interaction {model.num_timesteps}")
-        log.append({"interactions": model.num_timesteps, "episodes": model._episode_num, "updates": model._n_updates,
-                    "cpu_time_s": round(cpu_s, 3), "wall_time_s": round(wall_s, 3), "return_mean": ret,
-                    "return_std": float(np.std(returns)), "prr": prr(ret, performance), **trainer.pop_means(),
-                    "absorbing_reward": trainer.absorbing_reward(),
-                    "true_ep_return": float(np.mean([e["r"] for e in episodes])) if episodes else float("nan")},
-                   tag, model.num_timesteps / max(cpu_s, 1e-9), "interactions/cpu-s")
-        clock.resume()
+        returns, episodes = ctx.evaluate(act), list(model.ep_info_buffer or [])
+        if not np.isfinite(np.mean(returns)):
+            raise TrainingDiverged(f"{ctx.tag}: non-finite evaluation return at interaction {model.num_timesteps}")
+        ctx.log_row({"interactions": model.num_timesteps, "episodes": model._episode_num, "updates": model._n_updates},
+                    returns, **trainer.pop_means(), absorbing_reward=trainer.absorbing_reward(),
+                    true_ep_return=float(np.mean([e["r"] for e in episodes])) if episodes else float("nan"))
 
     def checkpoint() -> None:
-        clock.pause()
-        save_checkpoint(checkpoint_state(model, trainer, log, clock), ckpt_path)
-        clock.resume()
+        with ctx.not_training():
+            ctx.checkpoint(checkpoint_state(model, trainer))
 
-    if not log.rows:
+    ctx.clock.start()
+    if not ctx.log.rows:
         log_row()
     callback = CheckpointAtEpisodeEnds(checkpoint, d["checkpoint_every"], model.num_timesteps)
     while model.num_timesteps < total:
-        target = min((model.num_timesteps // cfg["eval_every"] + 1) * cfg["eval_every"], total)
-        model.learn(target - model.num_timesteps, callback=callback, log_interval=None, reset_num_timesteps=False)
+        model.learn(ctx.next_eval(model.num_timesteps, total) - model.num_timesteps, callback=callback,
+                    log_interval=None, reset_num_timesteps=False)
         log_row()
     torch.save({"actor": model.policy.actor.state_dict(), "obs_mean": mean, "obs_std": std,
                 "hidden": d["policy_hidden"]}, run_dir / "policy.pt")  # the actor alone acts
-    log.finish()
-    ckpt_path.unlink(missing_ok=True)
+    ctx.finish()
 
 
 def load_policy(run_dir: Path, cfg: dict):

@@ -29,9 +29,9 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from algos.config import load_preset
-from algos.io import atomic_write_text
-from algos.metrics import REPS, SEED, improvement_interval, iqm, stratified_interval
+from algos.analysis.metrics import REPS, SEED, improvement_interval, iqm, stratified_interval
+from algos.core.config import load_preset
+from algos.core.files import atomic_write_text
 
 CURVE_POINTS = 25  # interactions at which the sample-efficiency curve is evaluated (log-spaced)
 TAUS = np.linspace(-0.25, 1.25, 61)  # PRR levels of the performance profile
@@ -130,7 +130,7 @@ def aggregate_column(preset: str, column: int, runs: pd.DataFrame) -> Aggregate 
 
 def aggregates(preset: str) -> list[Aggregate]:
     """One ``Aggregate`` per dataset column of ``preset`` that has runs."""
-    from algos.reports import load_runs
+    from algos.analysis.reports import load_runs
 
     cfg = load_preset(preset)
     runs = load_runs(preset)
@@ -144,7 +144,7 @@ def _interval(value: float, interval) -> str:
 
 def markdown(preset: str, found: list[Aggregate]) -> str:
     """``aggregate.md``: the tables of every dataset column."""
-    from algos.reports import method_label
+    from algos.analysis.reports import method_label
 
     cfg = load_preset(preset)
     out = [f"# Aggregates across tasks ({preset} preset)", "",
@@ -189,7 +189,7 @@ def figure(preset: str, found: list[Aggregate], out_stem: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from algos.reports import COLORS, _caption, finish_figure, method_label
+    from algos.analysis.reports import COLORS, _caption, finish_figure, method_label
 
     rows = max(1, len(found))
     fig = plt.figure(figsize=(18, 3.6 * rows))

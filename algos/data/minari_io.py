@@ -22,10 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
-from algos.datasets import Dataset, Trajectory, load_dataset
-from algos.experts import read_performance
-from algos.io import DatasetError, dataset_file
-from algos.tasks import get_task
+from algos.core.errors import DatasetError
+from algos.core.files import dataset_file
+from algos.core.performance import read_performance
+from algos.core.tasks import get_task
+from algos.data.datasets import Dataset, Trajectory, load_dataset
 
 PREFIX = "minari:"  # common.demos: minari:<dataset id>
 ROOT_VARIABLE = "MINARI_DATASETS_PATH"

@@ -17,12 +17,15 @@ import pandas as pd
 import torch
 import yaml
 
-from algos.common import bfloat16_missing, float_mode, prr
-from algos.config import SECTION, ConfigError, run_config
-from algos.datasets import load_dataset
-from algos.experts import read_performance, rollout_returns
-from algos.io import atomic_write_text, dataset_file
-from algos.methods import METHODS
+from algos.core.config import SECTION, run_config
+from algos.core.errors import ConfigError, TrainingDiverged
+from algos.core.files import atomic_write_text, dataset_file, run_dir
+from algos.core.performance import prr, read_performance
+from algos.core.registry import METHODS
+from algos.data.datasets import load_dataset
+from algos.data.experts import rollout_returns
+from algos.harness.context import float_mode
+from algos.harness.precision import bfloat16_missing
 
 NOT_COMPARED = ("threads", "batch")  # may differ between a run and its resumption
 LATER_KEYS = {"precision": "float32"}  # keys added since runs were first written, as those runs had them
@@ -30,11 +33,7 @@ BATCH_MAY_DIFFER = ("algo", "seed", "dpig.obs_norm")  # what the members of a ba
 # A finished member's log.csv, copied when another member of its batch diverged: Snakemake deletes a
 # failed job's outputs, and the rerun restores the copy instead of training the member again.
 KEPT_LOG = "log.kept.csv"
-MINARI = "minari:"  # common.demos: a local Minari dataset (algos.minari_io)
-
-
-def run_dir(preset: str, task: str, ds: int, algo: str, seed: int) -> Path:
-    return Path("results") / preset / task / f"ds{ds}" / algo / f"seed{seed}"
+MINARI = "minari:"  # common.demos: a local Minari dataset (algos.data.minari_io)
 
 
 def run_dataset(cfg: dict):
@@ -42,7 +41,7 @@ def run_dataset(cfg: dict):
     the key existed used the deterministic expert's), or the local Minari dataset ``minari:<id>``."""
     mode = cfg.get("demos", "deterministic")
     if mode.startswith(MINARI):
-        from algos.minari_io import load_minari
+        from algos.data.minari_io import load_minari
 
         return load_minari(mode.removeprefix(MINARI), cfg["task"], cfg["ds"])
     path = dataset_file(Path(cfg["experts_root"]) / cfg["task"], mode)
@@ -96,8 +95,9 @@ def check_batchable(cfgs: list[dict]) -> None:
     dpig.obs_norm, naming the key that differs."""
     tag = lambda c: f"{c['algo']} seed{c['seed']}"  # noqa: E731
     for cfg in cfgs:
-        if SECTION[cfg["algo"]] != "dpig":
-            raise ConfigError(f"only Ours-family runs (ours, ours_nossf, ours_int) train as a batch; "
+        if not METHODS[cfg["algo"]].batched:
+            batched = ", ".join(name for name, m in METHODS.items() if m.batched)
+            raise ConfigError(f"only the methods config/methods.yaml marks batched ({batched}) train as a batch; "
                               f"not {cfg['algo']}")
     first = _flat(cfgs[0])
     for cfg in cfgs[1:]:
@@ -122,7 +122,7 @@ def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
               outs: list[Path | None] | None = None, threads: int = 1, overrides: list[str] = (),
               experts_root: Path | None = None, member_overrides: list[list[str]] | None = None) -> list[Path]:
     """Train the runs ``members`` ((algo, seed) pairs) of one task and ds in one process: one run of any
-    method, or several Ours-family runs as one batch (``algos.dpig.train_batch``) that may differ
+    method, or several runs of batched methods (the Ours family) as one batch (the module's ``train_batch``) that may differ
     only in algo, seed and dpig.obs_norm. Each run has its own directory (``outs``, default
     ``run_dir``), resumed or skipped as it says; each run's config.yaml records the batch.
 
@@ -145,7 +145,7 @@ def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
         cfg["threads"] = threads
         check_precision(cfg)
         if cfg["demos"].startswith(MINARI):  # the dataset's bytes, so that a resume refuses another one
-            from algos.minari_io import minari_hash
+            from algos.data.minari_io import minari_hash
 
             cfg["demos_sha256"] = minari_hash(cfg["demos"].removeprefix(MINARI))
         if cfg["device"] == "cuda" and not torch.cuda.is_available():
@@ -160,7 +160,7 @@ def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
         _drop_kept_logs(dirs)
         return dirs
     for cfg, out in todo:
-        if SECTION[cfg["algo"]] == "dpig":  # cpu_time_s is a share of the batch's (algos.dpig.SharedClock)
+        if METHODS[cfg["algo"]].batched:  # cpu_time_s is a share of the batch's (algos.harness.context.TrainingClock)
             cfg["batch"] = {"size": len(todo), "members": [f"{c['algo']} seed{c['seed']}" for c, _ in todo]}
         out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(out / "config.yaml", yaml.safe_dump(cfg, sort_keys=False))
@@ -168,20 +168,20 @@ def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
     performance = read_performance(Path(cfg["experts_root"]) / task)
     dataset = run_dataset(cfg)
     torch.set_num_threads(threads)
+    method = METHODS[cfg["algo"]]
+    module = importlib.import_module(method.module)
     with float_mode(cfg["flush_denormal"]):
-        if SECTION[cfg["algo"]] == "dpig":
-            from algos.dpig import TrainingDiverged, train_batch
-
-            try:
-                train_batch([c for c, _ in todo], [out for _, out in todo], dataset, performance)
-            except TrainingDiverged:
-                for _, out in todo:
-                    if (out / "log.csv").is_file():
-                        shutil.copyfile(out / "log.csv", out / KEPT_LOG)
-                raise
-            _drop_kept_logs(dirs)
-        else:
-            importlib.import_module(METHODS[cfg["algo"]].module).train(cfg, todo[0][1], dataset, performance)
+        if not method.batched:
+            module.train(cfg, todo[0][1], dataset, performance)
+            return dirs
+        try:
+            module.train_batch([c for c, _ in todo], [out for _, out in todo], dataset, performance)
+        except TrainingDiverged:
+            for _, out in todo:
+                if (out / "log.csv").is_file():
+                    shutil.copyfile(out / "log.csv", out / KEPT_LOG)
+            raise
+        _drop_kept_logs(dirs)
     return dirs
 
 

@@ -20,22 +20,15 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from algos.config import DISPLAY_NAMES, load_preset
-from algos.io import PARTIAL_LOG
-from algos.metrics import PAPER_TABLE1, cpu_time_kind, interactions_to, mean_time_to_expert, time_to_expert
-from algos.tasks import get_task
+from algos.analysis.metrics import PAPER_TABLE1, cpu_time_kind, interactions_to, mean_time_to_expert, time_to_expert
+from algos.core.config import DISPLAY_NAMES, load_preset
+from algos.core.files import PAPER_GAIL_NOTE, PAPER_GAIL_RUN, STUDY_CSV
+from algos.core.tasks import get_task
 
 REACHED = 0.9  # "PRR about 1"
 MEANINGFUL = 0.5  # below this for both methods, a comparison is not testable
 MARGIN = 0.05  # differences of final PRR smaller than this count as equal
 HOLDS, FAILS, UNTESTABLE = "holds", "does not hold", "not testable at this preset's budget"
-STUDY_CSV = Path("results") / "study" / "study.csv"
-# The GAIL the paper compared with (the paper preset: 50,000 pairs per iteration), Hopper ds 4 seed 0:
-# the finished run, or the note of a run stopped before its budget: at its first evaluation with
-# PRR >= 1 (the study's stop rule: PRR 1 or the budget), or early.
-PAPER_GAIL_RUN = Path("results") / "paper" / "hopper" / "ds4" / "gail" / "seed0" / "log.csv"
-PAPER_GAIL_NOTE = Path("results") / "notes" / "hopper" / "ds4" / "gail_paper_settings" / "seed0" / PARTIAL_LOG
-SOURCES = (STUDY_CSV, PAPER_GAIL_RUN, PAPER_GAIL_NOTE)  # read beside each preset's own tables
 
 
 def ours_budget(preset: dict, task: str) -> tuple[int, int]:

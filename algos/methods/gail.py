@@ -22,11 +22,10 @@ from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.vec_env import VecEnvWrapper
 from torch import nn
 
-from algos.common import RunLog, TrainingClock, expert_pairs, obs_stats, prr, tanh_mlp
-from algos.datasets import Dataset
-from algos.experts import rollout_returns
-from algos.io import save_checkpoint
-from algos.tasks import get_task
+from algos.core.tasks import get_task
+from algos.data.datasets import Dataset
+from algos.harness.context import RunContext
+from algos.harness.networks import expert_pairs, obs_stats, tanh_mlp
 
 EXTRA_COLUMNS = ("iteration", "disc_loss", "disc_expert_acc", "disc_gen_acc", "gen_reward_mean",
                  "true_ep_return")
@@ -170,69 +169,52 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     disc = Discriminator(spec.obs_dim, spec.act_dim, g["disc_hidden"])
     disc_opt = torch.optim.Adam(disc.parameters(), lr=g["disc_lr"])
     callback = TrainDiscriminator(disc, disc_opt, expert, g["disc_steps"], g["disc_entropy"])
-    ckpt_state = run_dir / "checkpoint.pt"  # one file: the TRPO model's zip as bytes, and the rest
-    iteration = 0
-    log, clock = RunLog(run_dir, EXTRA_COLUMNS), TrainingClock()
-    if ckpt_state.exists():
-        state = torch.load(ckpt_state, weights_only=False)
+    ctx = RunContext(cfg, run_dir, performance, EXTRA_COLUMNS)
+    state, iteration = ctx.restore(), 0  # one checkpoint file: the TRPO model's zip as bytes, and the rest
+    if state:
         disc.load_state_dict(state["disc"])
         disc_opt.load_state_dict(state["disc_opt"])
         iteration, callback.episodes, callback.stats = state["iteration"], state["episodes"], state["stats"]
-        log, clock = RunLog(run_dir, EXTRA_COLUMNS, state["rows"]), TrainingClock(*state["clock"])
         torch.set_rng_state(state["torch_rng"])
         np.random.set_state(state["np_rng"])
     # A resumed run restarts its environment from a reset seeded by the iteration it resumes at.
     venv = DiscriminatorReward(make_vec_env(spec.env_id, n_envs=1, seed=seed * 1_000_000 + iteration),
                                disc, mean, std)
-    if ckpt_state.exists():
-        model = TRPO.load(io.BytesIO(state["model"]), env=venv, device="cpu")
-        print(f"[gail {task}] resuming at iteration {iteration}")
-    else:
-        model = make_generator(g, venv, seed)
+    model = TRPO.load(io.BytesIO(state["model"]), env=venv, device="cpu") if state else make_generator(g, venv, seed)
     model.set_logger(Logger(folder=None, output_formats=[]))
-    tag = f"gail {task} ds{cfg['ds']} seed{seed}"
-
     act = generator_actor(model, mean, std)
 
     def log_row() -> None:
-        clock.pause()
-        returns = rollout_returns(task, act, cfg["eval_episodes"], cfg["eval_seed"])
-        cpu_s, wall_s = clock.read()
-        ret, infos = float(np.mean(returns)), list(model.ep_info_buffer or [])
-        log.append({"interactions": model.num_timesteps, "episodes": callback.episodes, "updates": iteration,
-                    "cpu_time_s": round(cpu_s, 3), "wall_time_s": round(wall_s, 3), "return_mean": ret,
-                    "return_std": float(np.std(returns)), "prr": prr(ret, performance), "iteration": iteration,
-                    "true_ep_return": float(np.mean([e["r"] for e in infos])) if infos else float("nan"),
+        infos = list(model.ep_info_buffer or [])
+        ctx.log_row({"interactions": model.num_timesteps, "episodes": callback.episodes, "updates": iteration},
+                    ctx.evaluate(act), iteration=iteration,
+                    true_ep_return=float(np.mean([e["r"] for e in infos])) if infos else float("nan"),
                     **{k: callback.stats.get(k, float("nan")) for k in
-                       ("disc_loss", "disc_expert_acc", "disc_gen_acc", "gen_reward_mean")}},
-                   tag, model.num_timesteps / max(wall_s, 1e-9), "steps/s")
-        clock.resume()
+                       ("disc_loss", "disc_expert_acc", "disc_gen_acc", "gen_reward_mean")})
 
     def checkpoint() -> None:
-        clock.pause()
         zipped = io.BytesIO()
-        model.save(zipped)
-        save_checkpoint({"model": zipped.getvalue(), "disc": disc.state_dict(), "disc_opt": disc_opt.state_dict(),
-                         "iteration": iteration, "episodes": callback.episodes, "stats": callback.stats,
-                         "rows": log.rows, "clock": (clock.cpu_s, clock.wall_s), "torch_rng": torch.get_rng_state(),
-                         "np_rng": np.random.get_state()}, ckpt_state)
-        clock.resume()
+        with ctx.not_training():
+            model.save(zipped)
+        ctx.checkpoint({"model": zipped.getvalue(), "disc": disc.state_dict(), "disc_opt": disc_opt.state_dict(),
+                        "iteration": iteration, "episodes": callback.episodes, "stats": callback.stats,
+                        "torch_rng": torch.get_rng_state(), "np_rng": np.random.get_state()})
 
-    if not log.rows:
+    ctx.clock.start()
+    if not ctx.log.rows:
         log_row()
     while iteration < g["iterations"]:
         before = model.num_timesteps
         model.learn(g["steps_per_iter"], reset_num_timesteps=False, callback=callback)  # one iteration
         iteration += 1
         last = iteration == g["iterations"]
-        if before // cfg["eval_every"] != model.num_timesteps // cfg["eval_every"] or last:
+        if ctx.eval_due(before, model.num_timesteps) or last:
             log_row()
         if iteration % g["checkpoint_every_iters"] == 0 and not last:
             checkpoint()
     torch.save({"policy": model.policy.state_dict(), "obs_mean": mean, "obs_std": std,
                 "hidden": g["policy_hidden"]}, run_dir / "policy.pt")
-    log.finish()
-    ckpt_state.unlink(missing_ok=True)
+    ctx.finish()
 
 
 def load_policy(run_dir: Path, cfg: dict):

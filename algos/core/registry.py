@@ -11,9 +11,11 @@ from pathlib import Path
 
 import yaml
 
-REGISTRY = Path(__file__).resolve().parent.parent / "config" / "methods.yaml"
+from algos.core.files import ROOT
+
+REGISTRY = ROOT / "config" / "methods.yaml"
 FIELDS = ("display", "section", "module", "color")
-OPTIONAL = ("beyond_paper", "demos")
+OPTIONAL = ("beyond_paper", "batched", "demos")
 
 
 @dataclass(frozen=True)
@@ -24,6 +26,7 @@ class Method:
     module: str  # defines train(cfg, run_dir, dataset, performance) and load_policy(run_dir, cfg)
     color: str  # in the figures
     beyond_paper: bool = False  # a method the paper does not compare with
+    batched: bool = False  # its module defines train_batch(cfgs, run_dirs, dataset, performance) instead
     demos: str | None = None  # the expert dataset it always reads (common.demos), whatever the preset's
 
 
@@ -38,7 +41,8 @@ def load_methods(path: Path = REGISTRY) -> dict[str, Method]:
             raise ValueError(f"{path}: method {name!r} needs the fields {', '.join(FIELDS)} (optional: "
                              f"{', '.join(OPTIONAL)}); missing {sorted(missing)}, unknown {sorted(unknown)}")
         methods[name] = Method(name, **{k: str(entry[k]) for k in FIELDS},
-                               beyond_paper=bool(entry.get("beyond_paper", False)), demos=entry.get("demos"))
+                               beyond_paper=bool(entry.get("beyond_paper", False)),
+                               batched=bool(entry.get("batched", False)), demos=entry.get("demos"))
     return methods
 
 

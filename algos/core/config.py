@@ -10,24 +10,21 @@ from __future__ import annotations
 
 import copy
 from functools import cache
-from pathlib import Path
 
 import jsonschema
 import yaml
 
-from algos.methods import METHODS
-from algos.tasks import get_task
+from algos.core.errors import ConfigError
+from algos.core.files import ROOT
+from algos.core.registry import METHODS
+from algos.core.tasks import get_task
 
-CONFIG_DIR = Path(__file__).resolve().parent.parent / "config"
-# From the method registry, config/methods.yaml (algos/methods.py)
+CONFIG_DIR = ROOT / "config"
+# From the method registry, config/methods.yaml (algos/core/registry.py)
 ALGOS = tuple(METHODS)
 DISPLAY_NAMES = {name: m.display for name, m in METHODS.items()}
 SECTION = {name: m.section for name, m in METHODS.items()}
 BEYOND_PAPER = tuple(name for name, m in METHODS.items() if m.beyond_paper)  # figures and tables say so
-
-
-class ConfigError(ValueError):
-    """A preset or override that does not fit the schema or the task registry."""
 
 
 @cache

@@ -22,12 +22,11 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from algos.common import (BoundedPolicy, RunLog, TrainingClock, evaluate, expert_pairs, module_actor, obs_stats, prr,
-                          rng_state, set_rng_state, tanh_mlp)
-from algos.datasets import Dataset
-from algos.gail import Discriminator, discriminator_loss
-from algos.io import save_checkpoint
-from algos.tasks import get_task, make_env
+from algos.core.tasks import get_task, make_env
+from algos.data.datasets import Dataset
+from algos.harness.context import RunContext, rng_state, set_rng_state
+from algos.harness.networks import BoundedPolicy, expert_pairs, module_actor, obs_stats, tanh_mlp
+from algos.methods.gail import Discriminator, discriminator_loss
 
 EXTRA_COLUMNS = ("iteration", "model_loss", "disc_loss", "policy_objective", "policy_std")
 
@@ -119,38 +118,28 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     fill = {"size": 0, "next": 0}
     counters = {"interactions": 0, "episodes": 0, "iteration": 0, "updates": 0}
     stats = {"model_loss": float("nan"), "disc_loss": float("nan"), "policy_objective": float("nan")}
-    log, clock = RunLog(run_dir, EXTRA_COLUMNS), TrainingClock()
-    ckpt_path = run_dir / "checkpoint.pt"
+    ctx = RunContext(cfg, run_dir, performance, EXTRA_COLUMNS)
     nets = {"policy": policy, "model": model, "disc": disc}
-    if ckpt_path.exists():
-        ckpt = torch.load(ckpt_path, weights_only=False)
+    ckpt = ctx.restore()
+    if ckpt:
         for name, net in nets.items():
             net.load_state_dict(ckpt[name])
             opts[name].load_state_dict(ckpt[f"{name}_opt"])
         for k in buffer:
             buffer[k][:ckpt["fill"]["size"]] = ckpt["buffer"][k]
         fill, counters, stats = ckpt["fill"], ckpt["counters"], ckpt["stats"]
-        log, clock = RunLog(run_dir, EXTRA_COLUMNS, ckpt["rows"]), TrainingClock(*ckpt["clock"])
         set_rng_state(ckpt["rng"], np_rng, generator)
-    tag = f"mgail {task} ds{cfg['ds']} seed{seed}"
     acting = MeanAction(policy, mean, std)  # raw obs -> mean action: evaluation and the saved policy
 
     def log_row() -> None:
-        clock.pause()
-        returns = evaluate(task, acting, cfg["eval_episodes"], cfg["eval_seed"], torch.device("cpu"))
-        cpu_s, wall_s = clock.read()
-        ret = float(np.mean(returns))
-        log.append({**{k: counters[k] for k in ("interactions", "episodes", "updates")},
-                    "cpu_time_s": round(cpu_s, 3), "wall_time_s": round(wall_s, 3), "return_mean": ret,
-                    "return_std": float(np.std(returns)), "prr": prr(ret, performance),
-                    "iteration": counters["iteration"], "policy_std": float(policy.log_std.detach().exp().mean()),
-                    **stats}, tag, counters["interactions"] / max(wall_s, 1e-9), "steps/s")
-        clock.resume()
+        ctx.log_row(counters, ctx.evaluate(acting, torch.device("cpu")), iteration=counters["iteration"],
+                    policy_std=float(policy.log_std.detach().exp().mean()), **stats)
 
     def sample(n: int) -> torch.Tensor:
         return torch.randint(fill["size"], (n,), generator=generator)
 
-    if not log.rows:
+    ctx.clock.start()
+    if not ctx.log.rows:
         log_row()
     n = m["batch_size"]
     while counters["iteration"] < m["iterations"]:
@@ -192,22 +181,18 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
                                                     buffer["s"][sample(n)], noise, m["gamma"])
         counters["updates"] += m["policy_updates"]
         counters["iteration"] += 1
-        crossed = counters["interactions"] // cfg["eval_every"] != (counters["interactions"] - collected) // cfg["eval_every"]
-        if crossed or counters["iteration"] == m["iterations"]:
+        if ctx.eval_due(counters["interactions"] - collected, counters["interactions"]) or \
+                counters["iteration"] == m["iterations"]:
             log_row()
         if counters["iteration"] % m["checkpoint_every_iters"] == 0:
-            clock.pause()
-            save_checkpoint({**{k: v.state_dict() for k, v in nets.items()},
-                             **{f"{k}_opt": v.state_dict() for k, v in opts.items()},
-                             "buffer": {k: v[:fill["size"]].clone() for k, v in buffer.items()}, "fill": dict(fill),
-                             "counters": dict(counters), "stats": dict(stats), "rows": log.rows,
-                             "clock": (clock.cpu_s, clock.wall_s), "rng": rng_state(np_rng, generator)}, ckpt_path)
-            clock.resume()
+            ctx.checkpoint({**{k: v.state_dict() for k, v in nets.items()},
+                            **{f"{k}_opt": v.state_dict() for k, v in opts.items()},
+                            "buffer": {k: v[:fill["size"]].clone() for k, v in buffer.items()}, "fill": dict(fill),
+                            "counters": dict(counters), "stats": dict(stats), "rng": rng_state(np_rng, generator)})
     env.close()
     torch.save({"policy": acting.state_dict(), "net": policy.state_dict(), "obs_mean": mean, "obs_std": std},
                run_dir / "policy.pt")
-    log.finish()
-    ckpt_path.unlink(missing_ok=True)
+    ctx.finish()
 
 
 def load_policy(run_dir: Path, cfg: dict):

@@ -12,14 +12,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from algos.claims import claims_markdown
-from algos.config import BEYOND_PAPER, DISPLAY_NAMES, load_preset
-from algos.experts import read_performance
-from algos.io import PARTIAL_LOG, atomic_write_text
-from algos.methods import METHODS
-from algos.metrics import PAPER_TABLE1, cpu_time_kind, interactions_to, mean_time_to_expert, median_ci
-from algos.run import run_dir
-from algos.tasks import TASKS, get_task
+from algos.analysis.claims import claims_markdown
+from algos.analysis.metrics import PAPER_TABLE1, cpu_time_kind, interactions_to, mean_time_to_expert, median_ci
+from algos.core.config import BEYOND_PAPER, DISPLAY_NAMES, load_preset
+from algos.core.files import PARTIAL_LOG, atomic_write_text, run_dir
+from algos.core.performance import read_performance
+from algos.core.registry import METHODS
+from algos.core.tasks import TASKS, get_task
 
 COLORS = {name: m.color for name, m in METHODS.items()}
 

@@ -1,5 +1,5 @@
 """The numbers the reports compute from run logs: times and interactions to a PRR level, and the
-statistics of aggregates (Agarwal et al., NeurIPS 2021: rliable's, on SciPy; ``algos.aggregate`` says
+statistics of aggregates (Agarwal et al., NeurIPS 2021: rliable's, on SciPy; ``algos.analysis.aggregate`` says
 why). No torch and no plotting: the claims, tables, study and aggregates all read these."""
 
 from __future__ import annotations

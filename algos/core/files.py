@@ -1,5 +1,5 @@
-"""Small file helpers shared by every module: atomic writes, a run directory's file names, and an
-expert dataset's file name. No torch at import: the Snakefile reads these names."""
+"""Small file helpers shared by every module: atomic writes and checkpoints, a run directory's path and
+file names, and an expert dataset's file name. No torch at import: the Snakefile reads these names."""
 
 from __future__ import annotations
 
@@ -7,14 +7,21 @@ import os
 import tempfile
 from pathlib import Path
 
+from algos.core.errors import DatasetError
+
 # An unfinished run's evaluations so far, copied from its progress.csv when the work on it stops and
 # committed; reports show such runs as partial. The run's log.csv supersedes it when it finishes.
 PARTIAL_LOG = "partial_log.csv"
 POLICY_MODES = ("deterministic", "stochastic")  # the expert datasets a task has (common.demos)
-
-
-class DatasetError(ValueError):
-    """A dataset file that is missing, corrupt, or not what was asked for."""
+ROOT = Path(__file__).resolve().parents[2]  # the repository: config/ lives here
+# What the claims (algos.analysis.claims) read beside each preset's own tables: the study's summary;
+STUDY_CSV = Path("results") / "study" / "study.csv"
+# the GAIL the paper compared with (the paper preset: 50,000 pairs per iteration), Hopper ds 4 seed 0:
+# the finished run, or the note of a run stopped before its budget: at its first evaluation with
+# PRR >= 1 (the study's stop rule: PRR 1 or the budget), or early.
+PAPER_GAIL_RUN = Path("results") / "paper" / "hopper" / "ds4" / "gail" / "seed0" / "log.csv"
+PAPER_GAIL_NOTE = Path("results") / "notes" / "hopper" / "ds4" / "gail_paper_settings" / "seed0" / PARTIAL_LOG
+CLAIM_SOURCES = (STUDY_CSV, PAPER_GAIL_RUN, PAPER_GAIL_NOTE)  # read beside each preset's own tables
 
 
 def dataset_file(expert_dir: Path | str, mode: str = "deterministic") -> Path:
@@ -56,3 +63,8 @@ def save_checkpoint(state: dict, path: Path | str) -> None:
         f.flush()
         os.fsync(f.fileno())
     os.replace(tmp, path)
+
+
+def run_dir(preset: str, task: str, ds: int, algo: str, seed: int) -> Path:
+    """A run's directory, relative to the repository: ``results/<preset>/<task>/ds<N>/<algo>/seed<K>``."""
+    return Path("results") / preset / task / f"ds{ds}" / algo / f"seed{seed}"

@@ -14,12 +14,11 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from algos.common import (DeterministicPolicy, ObsNormalizer, RunLog, TrainingClock, evaluate,
-                          load_deterministic_policy, prr, rng_state, save_deterministic_policy,
-                          set_rng_state)
-from algos.datasets import Dataset
-from algos.io import save_checkpoint
-from algos.tasks import get_task
+from algos.core.tasks import get_task
+from algos.data.datasets import Dataset
+from algos.harness.context import RunContext, rng_state, set_rng_state
+from algos.harness.networks import (DeterministicPolicy, ObsNormalizer, load_deterministic_policy,
+                                    save_deterministic_policy)
 
 load_policy = load_deterministic_policy  # (run_dir, cfg) -> obs -> action of policy.pt
 EXTRA_COLUMNS = ("epoch", "train_loss", "val_loss", "best_val_loss")
@@ -49,37 +48,29 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     a_all = torch.as_tensor(actions, device=device)
     s_tr, a_tr, s_val, a_val = s_all[train_idx], a_all[train_idx], s_all[val_idx], a_all[val_idx]
     acting = nn.Sequential(normalizer, policy)
-    ckpt_path = run_dir / "checkpoint.pt"
     state = {"epoch": 0, "updates": 0, "best_val": float("inf"), "best": None, "since_best": 0,
              "train_loss": float("nan")}
-    log, clock = RunLog(run_dir, EXTRA_COLUMNS), TrainingClock()
-    if ckpt_path.exists():
-        ckpt = torch.load(ckpt_path, weights_only=False)
+    ctx = RunContext(cfg, run_dir, performance, EXTRA_COLUMNS)
+    ckpt = ctx.restore()
+    if ckpt:
         policy.load_state_dict(ckpt["policy"])
         opt.load_state_dict(ckpt["opt"])
         set_rng_state(ckpt["rng"], rng, generator)
-        state, log, clock = ckpt["state"], RunLog(run_dir, EXTRA_COLUMNS, ckpt["rows"]), TrainingClock(*ckpt["clock"])
-    tag = f"bc {task} ds{cfg['ds']} seed{seed}"
+        state = ckpt["state"]
 
     def val_loss() -> float:
         with torch.no_grad():
             return float(F.mse_loss(policy(s_val), a_val))
 
     def log_row(val: float) -> None:
-        clock.pause()
-        returns = evaluate(task, acting, cfg["eval_episodes"], cfg["eval_seed"], device)
-        cpu_s, wall_s = clock.read()
-        mean = float(np.mean(returns))
-        log.append({"interactions": 0, "episodes": 0, "updates": state["updates"],
-                    "cpu_time_s": round(cpu_s, 3), "wall_time_s": round(wall_s, 3), "return_mean": mean,
-                    "return_std": float(np.std(returns)), "prr": prr(mean, performance),
-                    "epoch": state["epoch"], "train_loss": state["train_loss"], "val_loss": val,
-                    "best_val_loss": state["best_val"]}, tag, state["updates"] / max(wall_s, 1e-9))
-        save_checkpoint({"policy": policy.state_dict(), "opt": opt.state_dict(), "rng": rng_state(rng, generator),
-                         "state": state, "rows": log.rows, "clock": (clock.cpu_s, clock.wall_s)}, ckpt_path)
-        clock.resume()
+        ctx.log_row({"interactions": 0, "episodes": 0, "updates": state["updates"]}, ctx.evaluate(acting, device),
+                    epoch=state["epoch"], train_loss=state["train_loss"], val_loss=val,
+                    best_val_loss=state["best_val"])
+        ctx.checkpoint({"policy": policy.state_dict(), "opt": opt.state_dict(), "rng": rng_state(rng, generator),
+                        "state": state})
 
-    if not log.rows:
+    ctx.clock.start()
+    if not ctx.log.rows:
         log_row(val_loss())
     while state["epoch"] < b["max_epochs"] and state["since_best"] < b["patience"]:
         order = torch.randperm(len(s_tr), generator=generator, device=device)
@@ -105,6 +96,4 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     policy.load_state_dict(state["best"])
     log_row(val_loss())  # the kept (best) policy
     save_deterministic_policy(run_dir / "policy.pt", acting, b["policy_hidden"], b["leaky_slope"])
-    log.finish()
-    ckpt_path.unlink(missing_ok=True)
-
+    ctx.finish()

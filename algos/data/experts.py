@@ -15,7 +15,6 @@ While training, ``checkpoint/`` holds the model and statistics of the last finis
 
 from __future__ import annotations
 
-import hashlib
 import json
 import shutil
 import time
@@ -27,19 +26,13 @@ import numpy as np
 import torch
 import yaml
 
-from algos.io import atomic_write_text
-from algos.tasks import get_task, make_env
+from algos.core.files import atomic_write_text
+from algos.core.performance import MODEL_FILE, PERF_FILE, STATS_FILE, ExpertFileError, expert_hash
+from algos.core.tasks import get_task, make_env
 
-MODEL_FILE = "model.zip"
-STATS_FILE = "vecnormalize.pkl"
 LOG_FILE = "training_log.csv"
 SELECTION_FILE = "selection_log.csv"
-PERF_FILE = "performance.json"
 LOG_COLUMNS = ("timesteps", "episodes", "ep_return_mean", "ep_len_mean", "steps_per_s", "wall_time_s")
-
-
-class ExpertFileError(FileNotFoundError):
-    """An expert file that is missing or unreadable."""
 
 
 def expert_settings(task: str, path: Path | str = "config/experts.yaml", **overrides: Any) -> dict:
@@ -265,14 +258,6 @@ def _summary(returns: list[float], seed: int) -> dict:
             "seeds": [seed, seed + len(returns) - 1], "returns": [round(r, 4) for r in returns]}
 
 
-def expert_hash(expert_dir: Path | str) -> str:
-    """sha256 over the expert's model and normalisation files."""
-    digest = hashlib.sha256()
-    for name in (MODEL_FILE, STATS_FILE):
-        digest.update((Path(expert_dir) / name).read_bytes())
-    return digest.hexdigest()
-
-
 def evaluate_expert(task: str, path: Path | str, episodes: int, expert_seed: int, random_seed: int,
                     deterministic: bool = True) -> dict:
     """Write ``path/performance.json`` (expert and uniform-random returns) and return its content."""
@@ -293,20 +278,4 @@ def evaluate_expert(task: str, path: Path | str, episodes: int, expert_seed: int
         "expert_sha256": expert_hash(path),  # of the files evaluated (a later model makes it stale)
     }
     atomic_write_text(path / PERF_FILE, json.dumps(perf, indent=1) + "\n")
-    return perf
-
-
-def read_performance(path: Path | str) -> dict:
-    """Read ``performance.json`` of an expert directory, naming the file if it is missing or bad."""
-    file = Path(path) / PERF_FILE
-    if not file.is_file():
-        raise ExpertFileError(f"{file} is missing; create it with `python -m algos evaluate-expert`")
-    try:
-        perf = json.loads(file.read_text())
-        float(perf["expert"]["mean"]), float(perf["random"]["mean"])
-    except (ValueError, KeyError, TypeError) as err:
-        raise ExpertFileError(f"{file} is not a valid performance file: {err!r}") from None
-    if (Path(path) / MODEL_FILE).is_file() and perf.get("expert_sha256") != expert_hash(path):
-        raise ExpertFileError(f"{file} was not computed for the expert files beside it (its expert_sha256 "
-                              f"differs or is missing); rerun `python -m algos evaluate-expert`")
     return perf

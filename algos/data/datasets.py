@@ -22,9 +22,11 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from algos.experts import expert_hash, load_expert
-from algos.io import DatasetError, atomic_write_bytes
-from algos.tasks import Task, get_task, make_env
+from algos.core.errors import DatasetError
+from algos.core.files import atomic_write_bytes
+from algos.core.performance import expert_hash
+from algos.core.tasks import Task, get_task, make_env
+from algos.data.experts import load_expert
 
 ARRAYS = {  # name -> (dtype, per-row shape given the task)
     "obs": (np.float32, lambda t: (t.obs_dim,)),

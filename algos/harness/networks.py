@@ -1,0 +1,125 @@
+"""The networks the methods share: leaky-ReLU and tanh perceptrons, the deterministic policy (the
+paper's DPN) and its fixed observation standardisation, and how a ``policy.pt`` of it is written and
+read back."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+from algos.harness.precision import PRODUCTS, lowp_products
+
+
+def mlp(in_dim: int, hidden: Sequence[int], out_dim: int, leaky_slope: float) -> nn.Sequential:
+    """Leaky-ReLU perceptron, Xavier (Glorot) uniform weights and zero biases (Appendix B)."""
+    layers: list[nn.Module] = []
+    for width in hidden:
+        layers += [nn.Linear(in_dim, width), nn.LeakyReLU(leaky_slope, inplace=leaky_slope > 0)]
+        in_dim = width
+    layers.append(nn.Linear(in_dim, out_dim))
+    for layer in layers:
+        if isinstance(layer, nn.Linear):
+            nn.init.xavier_uniform_(layer.weight)
+            nn.init.zeros_(layer.bias)
+    return nn.Sequential(*layers)
+
+
+def tanh_mlp(in_dim: int, hidden: Sequence[int], out_dim: int) -> nn.Sequential:
+    """tanh perceptron with PyTorch's default initialisation (the GAIL and MGAIL networks)."""
+    layers: list[nn.Module] = []
+    for width in hidden:
+        layers += [nn.Linear(in_dim, width), nn.Tanh()]
+        in_dim = width
+    return nn.Sequential(*layers, nn.Linear(in_dim, out_dim))
+
+class BoundedPolicy(nn.Module):
+    """A policy whose mean action is tanh(net(s)) scaled to the box [low, high] (act_dim,)."""
+
+    def __init__(self, low: np.ndarray, high: np.ndarray):
+        super().__init__()
+        low_t, high_t = torch.as_tensor(low, dtype=torch.float32), torch.as_tensor(high, dtype=torch.float32)
+        self.register_buffer("act_center", (high_t + low_t) / 2)
+        self.register_buffer("act_scale", (high_t - low_t) / 2)
+
+    def squash(self, x: torch.Tensor) -> torch.Tensor:
+        """(B, act_dim) pre-activations -> actions inside the box."""
+        return self.act_center + self.act_scale * torch.tanh(x)
+
+
+class DeterministicPolicy(BoundedPolicy):
+    """The paper's DPN: state (B, obs_dim) -> action (B, act_dim), tanh scaled to the action bounds."""
+
+    def __init__(self, obs_dim: int, act_dim: int, hidden: Sequence[int], leaky_slope: float,
+                 low: np.ndarray, high: np.ndarray):
+        super().__init__(low, high)
+        self.net = mlp(obs_dim, hidden, act_dim, leaky_slope)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.squash(self.net(obs))
+
+
+def obs_stats(mode: str, expert_states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(mean, std) of an ``obs_norm`` mode: ``none`` gives (0, 1); ``expert`` the expert data's mean and
+    std (std floored at 1e-6). ``expert_states``: (n, obs_dim)."""
+    dim = expert_states.shape[1]
+    if mode == "none":
+        return np.zeros(dim), np.ones(dim)
+    return expert_states.mean(0), np.maximum(expert_states.std(0), 1e-6)
+
+
+def expert_pairs(dataset, subsample: int) -> tuple[np.ndarray, np.ndarray]:
+    """Expert pairs, every ``subsample``-th step of each trajectory (Ho & Ermon's pipeline)."""
+    states = np.concatenate([t.obs[:-1][::subsample] for t in dataset.trajectories])
+    actions = np.concatenate([t.acts[::subsample] for t in dataset.trajectories])
+    return states, actions
+
+
+class ObsNormalizer(nn.Module):
+    """Fixed standardisation s -> (s - mean) / std; identity for raw observations."""
+
+    def __init__(self, mean: np.ndarray, std: np.ndarray):
+        super().__init__()
+        self.register_buffer("mean", torch.as_tensor(mean, dtype=torch.float32))
+        self.register_buffer("std", torch.as_tensor(std, dtype=torch.float32))
+
+    @classmethod
+    def from_config(cls, mode: str, expert_states: np.ndarray) -> ObsNormalizer:
+        return cls(*obs_stats(mode, expert_states))
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return (obs - self.mean) / self.std
+
+def save_deterministic_policy(path: Path, acting: nn.Sequential, hidden: Sequence[int],
+                              leaky_slope: float) -> None:
+    """Write ``policy.pt`` for an ``ObsNormalizer`` + ``DeterministicPolicy`` pair (DPIG and BC)."""
+    policy = acting[1]
+    torch.save({"policy": acting.state_dict(), "obs_dim": policy.net[0].in_features,
+                "act_dim": policy.net[-1].out_features, "hidden": list(hidden), "leaky_slope": leaky_slope},
+               path)
+
+
+def load_deterministic_policy(run_dir: Path, cfg: dict | None = None):
+    """obs -> action (NumPy) of the ``policy.pt`` that a DPIG or BC run wrote, as evaluation acts."""
+    saved = torch.load(run_dir / "policy.pt", weights_only=False)
+    obs_dim, act_dim = saved["obs_dim"], saved["act_dim"]
+    placeholder = np.zeros(act_dim, dtype=np.float32)  # the state dict holds the normaliser and the bounds
+    acting = nn.Sequential(ObsNormalizer(np.zeros(obs_dim), np.ones(obs_dim)),
+                           DeterministicPolicy(obs_dim, act_dim, saved["hidden"], saved["leaky_slope"],
+                                               placeholder, placeholder))
+    acting.load_state_dict(saved["policy"])
+    precision = (cfg or {}).get("precision", "float32")
+    return module_actor(lowp_products(acting, PRODUCTS[precision]).eval())
+
+
+def module_actor(policy: nn.Module, device: torch.device | None = None):
+    """obs (obs_dim,) -> action (act_dim,) as NumPy, by a torch ``policy`` of raw observations."""
+
+    @torch.no_grad()
+    def act(obs: np.ndarray) -> np.ndarray:
+        return policy(torch.as_tensor(obs, dtype=torch.float32, device=device)).cpu().numpy()
+
+    return act

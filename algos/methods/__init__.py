@@ -1,0 +1,1 @@
+"""One module (or package) per imitation method; ``config/methods.yaml`` names each one."""

@@ -1,0 +1,34 @@
+"""Ours (DPIG + state screening function) and its ablations Ours\\SSF and Ours\\int: Algorithm 1.
+
+Three networks, named as in the paper:
+
+- ``policy`` (DPN), mu_theta: state -> action, tanh scaled to the action bounds;
+- ``reward_net`` (RN), R_omega(s, a) = sigmoid(logit), trained by Eq. (9);
+- ``screening_net`` (SSN), V_eta(s) = sigmoid(logit), trained by Eq. (10); the SSF weight is
+  v(s) = 1 / (-log V(s) + eps).
+
+Per environment step: act a_t = mu(s_t), store (s_t, a_t) in B_beta, update R and V on N expert and N
+learner pairs, then update the policy by DPIG, the gradient of Eq. (11):
+mean_k v(s_k) * grad_a log R(s_k, a)|a=mu(s_k) * grad_theta mu(s_k).
+
+The variants differ only where marked ``# VARIANT``: ``ours_nossf`` uses v = 1; ``ours_int`` draws the
+policy's states s_k from B_E (and uses v = 1).
+
+The trainer trains a batch of K runs ("members") at once, a single run being a batch of one. Members
+share the task, dataset, widths and optimiser settings and may differ in seed, variant and
+``obs_norm``. Every tensor has the members first: each layer's weights are stacked as (K, out, in),
+so one ``torch.bmm`` computes a layer for all members, and one fused optimiser kernel steps a net of
+all members. Each member keeps its own random streams, replay buffer, environment, run directory and
+checkpoint, so member k computes what a single run with its seed computes.
+"""
+
+from algos.harness.networks import load_deterministic_policy
+from algos.methods.dpig.algorithm import DPIG, STAT_NAMES, Member, build_agent, max_interactions
+from algos.methods.dpig.batch import AVERAGED_POLICY, MemberRun, extra_columns, train_batch
+from algos.methods.dpig.optim import FAST, RMSprop, TFRMSprop
+from algos.methods.dpig.stacked import StackedMLP, StackedPolicy
+
+load_policy = load_deterministic_policy  # (run_dir, cfg) -> obs -> action of policy.pt
+__all__ = ["AVERAGED_POLICY", "DPIG", "FAST", "STAT_NAMES", "Member", "MemberRun", "RMSprop", "StackedMLP",
+           "StackedPolicy", "TFRMSprop", "build_agent", "extra_columns", "load_policy", "max_interactions",
+           "train_batch"]
