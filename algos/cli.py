@@ -109,6 +109,14 @@ def cmd_export_minari(args) -> None:
 def cmd_report(args) -> None:
     from algos.analysis import reports
 
+    if args.what == "results":  # docs/results.md from the committed reports of every preset
+        from algos.analysis.results_page import render
+        from algos.core.files import atomic_write_text
+
+        out = args.out or Path("docs/results.md")
+        atomic_write_text(out, render())
+        print(f"[report] wrote {out}")
+        return
     if args.what == "readme":
         changed = reports.update_readme(args.out or "README.md")
         print(f"[report] README Table 2 {'rewritten' if changed else 'already up to date'}")
@@ -234,7 +242,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("report", help="figures and tables from the finished runs of a preset")
     p.add_argument("what", choices=["figure1", "figure2", "tables", "paper_tables", "readme", "study", "comparison",
-                                       "aggregate", "precision"])
+                                       "aggregate", "precision", "results"])
     p.add_argument("--preset", default="laptop")
     p.add_argument("--out", type=Path, default=None,
                    help="figure: path without suffix (.png and .pdf are written); tables: a folder; "

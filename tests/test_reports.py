@@ -1,6 +1,7 @@
 """Reports: Table 1 for reading, and figures that the same runs render to the same bytes."""
 
 import time
+from pathlib import Path
 
 import pandas as pd
 
@@ -110,3 +111,12 @@ def test_run_status_lists_finished_partial_and_missing_runs(tmp_path, monkeypatc
     assert "MGAIL" not in status.loc["reacher"].index and "MGAIL" in status.loc["hopper"].index
     assert status.loc[("humanoid", "BC (stochastic demos)"), "to run"] == "seed 0, seed 1, seed 2"
     assert run_status_markdown("six_tasks").startswith("1 runs are finished")
+
+
+def test_the_committed_results_page_is_what_the_committed_reports_render():
+    """docs/results.md is generated (`python -m algos report results`): rendered again from the
+    committed reports and runs, it is the committed file byte for byte, so no number in it is typed
+    by hand or left behind by a later run."""
+    from algos.analysis.results_page import render
+
+    assert render() == Path("docs/results.md").read_text()

@@ -75,7 +75,8 @@ def markdown(preset: dict, frame: pd.DataFrame) -> str:
              f"({variant_label(preset['study'], p['variant'])}), seeds "
              f"{', '.join(map(str, preset['seeds']))}; each cell is the mean over seeds [min, max]; interactions to a "
              "level: the median over the seeds that reached it (how many did). CPU time: the run's `cpu_time_s`, "
-             "its share of its batch's CPU time.", "",
+             "its share of its batch's CPU time; the two precisions' runs trained at different times beside "
+             "other jobs, so it compares them roughly (the benchmarks of docs/performance.md measure speed).", "",
              "| task | precision | runs | final PRR | best PRR | area under PRR | to PRR 0.5 | to PRR 0.9 | CPU s per 1k interactions |",
              "|---|---|---|---|---|---|---|---|---|"]
     verdicts = []

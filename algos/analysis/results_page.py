@@ -1,0 +1,133 @@
+"""``docs/results.md``: what the committed runs show, preset by preset, generated from the reports the
+workflow commits (each preset's ``final.csv`` and ``interactions.csv``, the study's ``study.csv``) and
+from the single runs under ``results/notes/``. Nothing in it is typed by hand; a test renders it again
+and compares it with the committed file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from algos.core.config import load_preset
+from algos.core.files import PARTIAL_LOG
+
+GRIDS = ("six_tasks", "laptop", "dac")  # the presets whose grids are committed, most complete first
+NOTES = Path("results") / "notes"
+
+
+AVERAGED_LABEL = ", averaged policy (beyond the paper)"
+
+
+def _header(methods: list[str]) -> list[str]:
+    short = [m.replace(AVERAGED_LABEL, " (avg.)") for m in methods]
+    return ["| task | ds | " + " | ".join(short) + " |", "|---|---|" + "---|" * len(methods)]
+
+
+def _cell(mean: float, low: float, high: float) -> str:
+    return f"{mean:.2f} ({low:.2f} to {high:.2f})"
+
+
+def _status(preset: str) -> str:
+    from algos.analysis.reports import run_status  # reads the run directories, not the CSVs
+
+    status = run_status(preset)
+    seeds = len(load_preset(preset)["seeds"])
+    todo = int((seeds - status.finished).sum())
+    partial = int((status.partial != "-").sum())
+    return (f"{int(status.finished.sum())} runs finished" +
+            (f", {todo} still to finish ({partial} cells with partial logs)" if todo else ", the grid complete"))
+
+
+def final_prr_table(final: pd.DataFrame) -> list[str]:
+    """Rows (task, ds) x columns (method): final PRR, mean over seeds (min to max), from ``final.csv``."""
+    methods = list(dict.fromkeys(final.method if "method" in final else final.algo))
+    label = final.method if "method" in final else final.algo
+    lines = _header(methods)
+    for (task, ds), cell in final.assign(label=label).groupby(["task", "ds"], sort=False):
+        by = {row.label: f"{_cell(row.final_prr, row.min, row.max)} n={row.n}" for row in cell.itertuples()}
+        lines.append(f"| {task} | {ds} | " + " | ".join(by.get(m, "-") for m in methods) + " |")
+    return lines
+
+
+def reach_table(inter: pd.DataFrame) -> list[str]:
+    """Interactions to PRR 0.9 (median over seeds; how many seeds reached it), online methods only."""
+    if inter.empty:
+        return ["No online method has a finished run yet."]
+    label = inter.method if "method" in inter else inter.algo
+    methods = list(dict.fromkeys(label))
+    lines = _header(methods)
+    for (task, ds), cell in inter.assign(label=label).groupby(["task", "ds"], sort=False):
+        by = {}
+        for row in cell.itertuples():
+            reached, n, to = int(row.reached_0_9), int(row.n), float(row.to_0_9)
+            by[row.label] = (f"{to:,.0f} ({reached}/{n})" if np.isfinite(to) else f"not reached (0/{n})")
+        lines.append(f"| {task} | {ds} | " + " | ".join(by.get(m, "-") for m in methods) + " |")
+    return lines
+
+
+def grid_section(preset: str) -> list[str]:
+    out = Path("results") / preset
+    final = pd.read_csv(out / "final.csv")
+    inter = pd.read_csv(out / "interactions.csv").rename(columns=lambda c: c.replace(".", "_"))
+    tables = "paper_tables.md" if preset == "laptop" else f"results/{preset}/paper_tables.md"
+    return [f"## `{preset}`", "",
+            f"{_status(preset)}. Claims, Tables 1 and 2 and the per-cell verdicts: [`{tables}`](../{tables}); "
+            f"the aggregates: [`results/{preset}/aggregate.md`](../results/{preset}/aggregate.md); the preset's "
+            f"settings and deviations: [`config/presets/{preset}.yaml`](../config/presets/{preset}.yaml).", "",
+            "Final PRR, mean over seeds (min to max), n seeds (`final.csv`):", "", *final_prr_table(final), "",
+            "Interactions to PRR 0.9, median over the seeds that reached it (seeds that did / seeds) "
+            "(`interactions.csv`):", "", *reach_table(inter), ""]
+
+
+def study_section() -> list[str]:
+    study = pd.read_csv(Path("results") / "study" / "study.csv")
+    lines = ["## `study`", "",
+             "What each change to the paper's reading gives Ours (the variants, phases and their reasons: "
+             "[docs/study.md](study.md); the full table with losses and CPU time: "
+             "[`results/study/study.md`](../results/study/study.md); bfloat16 against float32: "
+             "[`results/study/precision.md`](../results/study/precision.md)).", "",
+             "| phase | task | method | variant | runs (finished) | interactions | final PRR | to PRR 0.9 |",
+             "|---|---|---|---|---|---|---|---|"]
+    for row in study.to_dict("records"):
+        to, reached = float(row["to PRR 0.9"]), int(row["reached 0.9"])
+        to_text = f"{to:,.0f} ({reached}/{row['n']})" if np.isfinite(to) else f"not reached (0/{row['n']})"
+        if int(row["interactions"]) == 0:
+            to_text = "- (offline)"
+        lines.append(f"| {row['phase']} | {row['task']} | {row['method']} | {row['variant']} | {row['n']} "
+                     f"({row['finished']}) | {int(row['interactions']):,} | "
+                     f"{_cell(row['final PRR'], row['min'], row['max'])} | {to_text} |")
+    return [*lines, ""]
+
+
+def notes_section() -> list[str]:
+    """The single runs beside the grids: each one's config (which records what it changed) and last row."""
+    lines = ["## Single runs beside the grids (`results/notes/`)", "",
+             "Each directory holds the run's resolved `config.yaml` (every change from its preset is in it) and "
+             "its `log.csv`, or `partial_log.csv` for a run stopped before its budget.", "",
+             "| run | method | preset | interactions | final PRR | best PRR | log |", "|---|---|---|---|---|---|---|"]
+    for config in sorted(NOTES.glob("*/ds*/*/seed*/config.yaml")):
+        run = config.parent
+        log_file = run / "log.csv" if (run / "log.csv").is_file() else run / PARTIAL_LOG
+        if not log_file.is_file():
+            continue
+        cfg, log = yaml.safe_load(config.read_text()), pd.read_csv(log_file)
+        lines.append(f"| `{run}` | {cfg['algo']} | {cfg.get('preset', '-')} | {int(log.interactions.iloc[-1]):,} | "
+                     f"{log.prr.iloc[-1]:.2f} | {log.prr.max():.2f} | {log_file.name} |")
+    return [*lines, ""]
+
+
+def render() -> str:
+    lines = ["# Committed results", "",
+             "Generated by `python -m algos report results` from the reports the workflow commits (each "
+             "preset's `final.csv` and `interactions.csv`, the study's `study.csv`) and the runs under "
+             "`results/notes/`; regenerate it after committing runs. What the numbers mean for the paper's "
+             "claims is each preset's *Claims* section; the landing page is the [README](../README.md). "
+             "(avg.): the method's averaged policy (an exponential moving average of its weights, beyond the "
+             "paper), evaluated on the same episodes.", ""]
+    for preset in GRIDS:
+        lines += grid_section(preset)
+    lines += study_section() + notes_section()
+    return "\n".join(lines).rstrip("\n") + "\n"
