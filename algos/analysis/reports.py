@@ -86,9 +86,9 @@ def finish_figure(fig, caption: str, out_stem: Path, width: int = 150) -> None:
 
 def save_figure(fig, out_stem: Path) -> None:
     out_stem.parent.mkdir(parents=True, exist_ok=True)
-    for ext, metadata in STABLE_METADATA.items():
+    for ext, stable in STABLE_METADATA.items():
         tmp = out_stem.with_name(f".{out_stem.name}.tmp.{ext}")
-        fig.savefig(tmp, dpi=120, bbox_inches="tight", metadata=metadata)
+        fig.savefig(tmp, dpi=120, bbox_inches="tight", metadata=stable)
         tmp.replace(out_stem.with_suffix(f".{ext}"))
 
 

@@ -17,7 +17,7 @@ from algos.harness.networks import DeterministicPolicy, ObsNormalizer, mlp
 from algos.harness.precision import PRODUCTS, lowp_products
 from algos.harness.replay import ReplayBuffer
 from algos.methods.dpig.optim import load_optimizer_member, make_optimizer, optimizer_member
-from algos.methods.dpig.stacked import StackedMLP, StackedPolicy, _per_member
+from algos.methods.dpig.stacked import StackedMLP, StackedPolicy, per_member
 
 STAT_NAMES = ("reward_loss", "screening_loss", "policy_loss", "v_mean")  # the order of update()'s values
 
@@ -194,7 +194,7 @@ class DPIG:
         ones = torch.ones(states.shape[:2], device=self.device)
         if not self.use_ssf.any():
             return ones
-        neg_log_v = _per_member(F.softplus, -self.screening_net.logit_forward(states)[-1].squeeze(-1))  # -log sigmoid
+        neg_log_v = per_member(F.softplus, -self.screening_net.logit_forward(states)[-1].squeeze(-1))  # -log sigmoid
         return torch.where(self.use_ssf[:, None], 1.0 / (neg_log_v + self.cfg["ssf_eps"]), ones)
 
     def update(self) -> torch.Tensor:
@@ -249,8 +249,8 @@ class DPIG:
         n, sign = x.shape[1] // 2, self.label_sign
         outputs = net.logit_forward(x)
         signed_logit = sign * outputs[-1]
-        net.logit_backward(_per_member(torch.sigmoid, signed_logit).mul_(sign).div_(n), outputs)
-        return _per_member(F.softplus, signed_logit).sum((1, 2)) / n
+        net.logit_backward(per_member(torch.sigmoid, signed_logit).mul_(sign).div_(n), outputs)
+        return per_member(F.softplus, signed_logit).sum((1, 2)) / n
 
     @torch.no_grad()
     def _policy_loss_grad(self, s_k: torch.Tensor, action: torch.Tensor,
@@ -261,8 +261,8 @@ class DPIG:
         """
         outputs = self.reward_net.logit_forward(torch.cat([s_k, action], 2))
         logit = outputs[-1].squeeze(-1)
-        loss = (v * _per_member(F.softplus, -logit)).mean(1)  # -log sigmoid(z) = softplus(-z)
-        grad_logit = _per_member(torch.sigmoid, -logit).mul_(v).div_(-v.shape[1])  # d loss / dz
+        loss = (v * per_member(F.softplus, -logit)).mean(1)  # -log sigmoid(z) = softplus(-z)
+        grad_logit = per_member(torch.sigmoid, -logit).mul_(v).div_(-v.shape[1])  # d loss / dz
         return loss, self.reward_net.logit_backward(grad_logit[..., None], outputs, weight_grads=False,
                                                     input_cols=slice(s_k.shape[2], None))
 

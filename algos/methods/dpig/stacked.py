@@ -1,6 +1,6 @@
 """The stacked networks of a batch: K perceptrons of one shape side by side, each layer one ``bmm``
 for all members, with hand-written backward passes, and the kernels that keep a member's bits
-independent of its batch (``_bmm``, ``_per_member``)."""
+independent of its batch (``_bmm``, ``per_member``)."""
 
 from __future__ import annotations
 
@@ -151,7 +151,7 @@ class _LowpProduct(torch.autograd.Function):
 LANES = 64  # a multiple of every vector loop's width (AVX-512: 2 x 16 floats)
 
 
-def _per_member(fn, x: torch.Tensor) -> torch.Tensor:
+def per_member(fn, x: torch.Tensor) -> torch.Tensor:
     """``fn(x)`` for an elementwise ``fn`` (sigmoid, softplus) of a (K, ...) tensor, member k's part
     with the same bits whatever K.
 
