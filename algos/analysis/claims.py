@@ -222,7 +222,8 @@ def study_lines(study_csv: Path = STUDY_CSV) -> list[str]:
     if not study_csv.is_file():
         return ["- The study (`snakemake study --config preset=study`) has not been run."]
     table = pd.read_csv(study_csv)
-    ours = table[(table.task == "hopper") & (table.method == "Ours")].sort_values(
+    # the readings of the paper, not the precision check (the same reading in bfloat16 products)
+    ours = table[(table.task == "hopper") & (table.method == "Ours") & (table.phase != "precision")].sort_values(
         ["interactions", "AUC"], ascending=False)
     lines = [f"- The study on Hopper ({study_csv.parent / 'study.md'}), Ours' variants, the longest runs first, "
              "then by area under the PRR curve:"]
