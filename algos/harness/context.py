@@ -104,12 +104,13 @@ class RunContext:
 
     :param cfg: the run's resolved config (``config.yaml``).
     :param extra_columns: the method's ``log.csv`` columns after the shared ``LOG_COLUMNS``.
-    :param share: the part of the process's CPU time this run is charged (1 / K in a batch of K).
+
+    A batch of runs in one process stops its members' clocks itself, each with its share of the CPU
+    time (``algos.methods.dpig.batch``), before it evaluates or checkpoints them.
     """
 
-    def __init__(self, cfg: dict, run_dir: Path, performance: dict, extra_columns: Sequence[str],
-                 share: float = 1.0):
-        self.cfg, self.run_dir, self.performance, self.share = cfg, Path(run_dir), performance, share
+    def __init__(self, cfg: dict, run_dir: Path, performance: dict, extra_columns: Sequence[str]):
+        self.cfg, self.run_dir, self.performance = cfg, Path(run_dir), performance
         self.tag = f"{cfg['algo']} {cfg['task']} ds{cfg['ds']} seed{cfg['seed']}"
         self.log, self.clock = RunLog(self.run_dir, extra_columns), TrainingClock()
         self._last = (0, 0.0)  # (interactions or updates, wall seconds) at the last row: the printed rate
@@ -135,7 +136,7 @@ class RunContext:
     def not_training(self) -> Iterator[None]:
         """Inside the block the clock stands still (a clock that was not running is left so)."""
         running = self.clock.running
-        self.clock.stop(self.share)
+        self.clock.stop()
         try:
             yield
         finally:
