@@ -106,6 +106,14 @@ def grid(algos, tasks=None):
             for a in algos for s in P["seeds"] if a != "mgail" or t == "hopper"]
 
 
+def unfinished_marker(name, runs):
+    """A marker output (not committed) while any of ``runs`` has no log.csv. Snakemake does not train a
+    missing run behind a report that exists, and a preset's reports are committed while its grid is
+    still being trained (six_tasks): the missing marker makes `snakemake figure1` train the missing runs
+    and redo the report. With every run finished there is no marker, and nothing to do."""
+    return {"marker": touch(f"{LOGS}/{name}.grid-was-unfinished")} if any(not os.path.exists(r) for r in runs) else {}
+
+
 def output_folder(wildcards, output):
     return os.path.dirname(output[0])
 

@@ -7,6 +7,7 @@ rule figure1:
     output:
         png=f"{FIGURES}/figure1.png",
         pdf=f"{FIGURES}/figure1.pdf",
+        **unfinished_marker("figure1", grid(FIGURE1_ALGOS)),
     params:
         preset=PRESET,
         algos=",".join(FIGURE1_ALGOS),
@@ -47,6 +48,7 @@ rule tables:
         table2=f"{RESULTS}/table2.csv",
         interactions=f"{RESULTS}/interactions.csv",
         final=f"{RESULTS}/final.csv",
+        **unfinished_marker("tables", grid(P["algos"])),  # last: the rule reads its folder off output[0]
     params:
         preset=PRESET,
         out=output_folder,
@@ -71,7 +73,7 @@ rule table2:
 
 rule paper_tables:
     input:
-        tables=rules.tables.output,
+        tables=[rules.tables.output[name] for name in ("table1", "table1_md", "table2", "interactions", "final")],
         # the study's table and the paper-settings GAIL, where they exist (algos/analysis/claims.py)
         claims=[str(path) for path in CLAIM_SOURCES if path.is_file()],
     output:

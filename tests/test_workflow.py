@@ -200,6 +200,12 @@ def test_a_fresh_clone_keeps_the_committed_files_byte_for_byte(tmp_path):
     again = _snakemake(clone, "all", "--forcerun", "figure1", "figure2", "tables", "paper_tables")
     assert again.returncode == 0 and "figure1" in again.stdout + again.stderr, again.stderr[-3000:]
     assert status() == "", "rendering the committed runs again changed these files"
+    # a run missing behind committed reports (a grid still being trained) is trained again by the
+    # report's target, not taken for done because the figure exists
+    (clone / "results" / "laptop" / "reacher" / "ds4" / "bc" / "seed0" / "log.csv").unlink()
+    missing = _snakemake(clone, "-n", "figure1")
+    assert missing.returncode == 0 and "Nothing to be done" not in missing.stdout + missing.stderr
+    assert "results/laptop/reacher/ds4/bc/seed0/log.csv" in missing.stdout + missing.stderr
 
 
 def test_what_the_workflow_imports_does_not_load_torch():
