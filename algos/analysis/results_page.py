@@ -38,7 +38,8 @@ def _status(preset: str) -> str:
     todo = int((seeds - status.finished).sum())
     partial = int((status.partial != "-").sum())
     return (f"{int(status.finished.sum())} runs finished" +
-            (f", {todo} still to finish ({partial} cells with partial logs)" if todo else ", the grid complete"))
+            (f", {todo} still to finish ({partial} cell{'s' if partial != 1 else ''} with partial logs)" if todo
+             else ", the grid complete"))
 
 
 def final_prr_table(final: pd.DataFrame) -> list[str]:
