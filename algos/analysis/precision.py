@@ -29,8 +29,8 @@ def _runs(preset: dict) -> list[tuple[StudyRun, str, pd.DataFrame | None]]:
         ds = preset["ds"][task][0]
         for variant, precision in ((p["base"], "float32"), (p["variant"], "bfloat16")):
             phase = "1" if task == preset["study"]["phase1"]["task"] else "1b"
-            found += [(StudyRun(phase, task, ds, p["algo"], variant, k), precision,
-                       read_log(StudyRun(phase, task, ds, p["algo"], variant, k))) for k in seeds]
+            runs = [StudyRun(phase, task, ds, p["algo"], variant, k) for k in seeds]
+            found += [(run, precision, read_log(run)) for run in runs]
     return found
 
 
