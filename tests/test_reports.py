@@ -120,3 +120,14 @@ def test_the_committed_results_page_is_what_the_committed_reports_render():
     from algos.analysis.results_page import render
 
     assert render() == Path("docs/results.md").read_text()
+
+
+def test_the_results_page_counts_the_seeds_that_reached_a_level_even_when_the_median_did_not():
+    """The median counts a seed that never reached the level as never: one seed of three at 215k
+    leaves the median at never, and the cell must still say that one seed got there."""
+    from algos.analysis.results_page import reach_table
+
+    inter = pd.DataFrame({"task": ["hopper"] * 2, "ds": [4, 4], "method": ["Ours", "Ours\\SSF"],
+                          "n": [3, 3], "to_0_9": [215000.0, float("inf")], "reached_0_9": [2, 1]})
+    row = reach_table(inter)[-1]
+    assert row == "| hopper | 4 | 215,000 (2/3) | not reached (1/3) |"

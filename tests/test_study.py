@@ -237,11 +237,12 @@ def test_the_precision_check_compares_each_precision_with_the_others_seed_range(
     for variant, prrs in curves.items():
         for seed, values in enumerate(prrs):
             _write_log(study_plan.StudyRun("1", "hopper", 4, "ours", variant, seed), values)
-    frame = precision.table(preset)
+    runs = precision.compared_runs(preset)
+    frame = precision.table(runs)
     assert len(frame) == 6 and set(frame.precision) == {"float32", "bfloat16"}
     assert precision.within_spread(frame)
     assert frame[frame.precision == "float32"]["to 0.9"].tolist() == [10000.0, 10000.0, float("inf")]
-    text = precision.markdown(preset, frame)
+    text = precision.markdown(preset, runs, frame)
     assert "| hopper | bfloat16 | 3 | 0.90 [0.85, 0.95] |" in text and "hopper: the difference is within" in text
     assert "| halfcheetah | bfloat16 | 0 | not run yet |" in text
     shifted = frame.assign(final=np.where(frame.precision == "bfloat16", frame.final - 0.5, frame.final))

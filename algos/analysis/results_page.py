@@ -53,6 +53,13 @@ def final_prr_table(final: pd.DataFrame) -> list[str]:
     return lines
 
 
+def reach_cell(median: float, reached: int, n: int) -> str:
+    """Interactions to a level as the reports compute it: the median over all ``n`` seeds, a seed that
+    never reached the level counted as never (so the median is "not reached" unless most seeds did),
+    and how many seeds reached it."""
+    return f"{median:,.0f} ({reached}/{n})" if np.isfinite(median) else f"not reached ({reached}/{n})"
+
+
 def reach_table(inter: pd.DataFrame) -> list[str]:
     """Interactions to PRR 0.9 (median over seeds; how many seeds reached it), online methods only."""
     if inter.empty:
@@ -64,7 +71,7 @@ def reach_table(inter: pd.DataFrame) -> list[str]:
         by = {}
         for row in cell.itertuples():
             reached, n, to = int(row.reached_0_9), int(row.n), float(row.to_0_9)
-            by[row.label] = (f"{to:,.0f} ({reached}/{n})" if np.isfinite(to) else f"not reached (0/{n})")
+            by[row.label] = reach_cell(to, reached, n)
         lines.append(f"| {task} | {ds} | " + " | ".join(by.get(m, "-") for m in methods) + " |")
     return lines
 
@@ -79,8 +86,8 @@ def grid_section(preset: str) -> list[str]:
             f"the aggregates: [`results/{preset}/aggregate.md`](../results/{preset}/aggregate.md); the preset's "
             f"settings and deviations: [`config/presets/{preset}.yaml`](../config/presets/{preset}.yaml).", "",
             "Final PRR, mean over seeds (min to max), n seeds (`final.csv`):", "", *final_prr_table(final), "",
-            "Interactions to PRR 0.9, median over the seeds that reached it (seeds that did / seeds) "
-            "(`interactions.csv`):", "", *reach_table(inter), ""]
+            "Interactions to PRR 0.9: the median over seeds, a seed that never reached it counted as never, "
+            "so \"not reached\" unless most seeds did (seeds that reached it / seeds) (`interactions.csv`):", "", *reach_table(inter), ""]
 
 
 def study_section() -> list[str]:
@@ -94,7 +101,7 @@ def study_section() -> list[str]:
              "|---|---|---|---|---|---|---|---|"]
     for row in study.to_dict("records"):
         to, reached = float(row["to PRR 0.9"]), int(row["reached 0.9"])
-        to_text = f"{to:,.0f} ({reached}/{row['n']})" if np.isfinite(to) else f"not reached (0/{row['n']})"
+        to_text = reach_cell(to, reached, int(row["n"]))
         if int(row["interactions"]) == 0:
             to_text = "- (offline)"
         lines.append(f"| {row['phase']} | {row['task']} | {row['method']} | {row['variant']} | {row['n']} "
