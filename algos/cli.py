@@ -164,6 +164,9 @@ def cmd_report(args) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from algos.core.config import default_preset
+
+    default = default_preset()
     parser = argparse.ArgumentParser(prog="python -m algos", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -221,7 +224,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--task", required=True, choices=list(TASKS))
     p.add_argument("--ds", type=int, required=True, help="number of expert trajectories")
     p.add_argument("--seed", default="0", help="seed, or a comma-separated list for a batch (e.g. 0,1,2)")
-    p.add_argument("--preset", default="laptop", help="config preset (config/presets/<name>.yaml)")
+    p.add_argument("--preset", default=default, help=f"config preset (config/presets/<name>.yaml; default {default}, "
+                                                     "config/config.yaml's)")
     p.add_argument("--out", type=Path, default=None,
                    help="run directory (default results/<preset>/<task>/ds<N>/<algo>/seed<K>); for a "
                         "batch, the folder of its runs' <algo>/seed<K> directories, or a template "
@@ -243,7 +247,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("report", help="figures and tables from the finished runs of a preset")
     p.add_argument("what", choices=["figure1", "figure2", "tables", "paper_tables", "readme", "study", "comparison",
                                        "aggregate", "precision", "results"])
-    p.add_argument("--preset", default="laptop")
+    p.add_argument("--preset", default=default, help=f"default {default} (config/config.yaml's)")
     p.add_argument("--out", type=Path, default=None,
                    help="figure: path without suffix (.png and .pdf are written); tables: a folder; "
                         "paper_tables: the markdown file; readme: the README (default README.md) whose "

@@ -4,7 +4,7 @@ import subprocess
 import time
 from typing import NamedTuple
 
-from algos.core.config import load_preset
+from algos.core.config import load_preset, report_paths
 from algos.core.files import CLAIM_SOURCES, dataset_file
 from algos.core.registry import METHODS
 from algos.core.tasks import get_task
@@ -53,9 +53,9 @@ def demos_file(algo):
 
 RESULTS = f"results/{PRESET}"
 LOGS = f"logs/{PRESET}"
-# The default preset writes the top-level figures and paper_tables.md; others write under results/.
-PAPER_TABLES = "paper_tables.md" if PRESET == "laptop" else f"{RESULTS}/paper_tables.md"
-FIGURES = "figures" if PRESET == "laptop" else f"{RESULTS}/figures"
+# The default preset (config/config.yaml) writes the top-level figures and paper_tables.md; others
+# write under results/<preset>/.
+PAPER_TABLES, FIGURES = report_paths(PRESET)
 FIGURE1_ALGOS = [a for a in P["algos"] if a != "mgail"]
 PRESET_FLAG = f"--preset {PRESET}" if "experts" in P else ""  # a preset's own (tiny) experts
 ENV = "../envs/dpig.yaml"

@@ -1,7 +1,9 @@
+from pathlib import Path
+
 import gymnasium as gym
 import pytest
 
-from algos.core.config import load_preset, run_config
+from algos.core.config import default_preset, load_preset, report_paths, run_config
 from algos.core.errors import ConfigError
 from algos.core.tasks import TASKS, UnknownTaskError, get_task
 
@@ -28,6 +30,16 @@ def test_unknown_task_lists_known_ones():
 def test_presets_validate(preset):
     cfg = load_preset(preset)
     assert cfg["name"] == preset
+
+
+def test_the_top_level_reports_are_the_default_presets():
+    """config/config.yaml's preset owns the top-level paper_tables.md and figures/; every other preset's
+    go under results/<preset>/. Changing the default without regenerating those files fails here."""
+    default = default_preset()
+    assert report_paths(default) == ("paper_tables.md", "figures")
+    assert report_paths("smoke" if default != "smoke" else "laptop")[0].startswith("results/")
+    provenance = Path("paper_tables.md").read_text().split("## Provenance", 1)[1]
+    assert f"- preset: `{default}`" in provenance
 
 
 def test_paper_preset_is_the_papers_settings():

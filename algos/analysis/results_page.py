@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from algos.core.config import load_preset
+from algos.core.config import load_preset, report_paths
 from algos.core.files import PARTIAL_LOG
 
 GRIDS = ("six_tasks", "laptop", "dac")  # the presets whose grids are committed, most complete first
@@ -80,7 +80,7 @@ def grid_section(preset: str) -> list[str]:
     out = Path("results") / preset
     final = pd.read_csv(out / "final.csv")
     inter = pd.read_csv(out / "interactions.csv").rename(columns=lambda c: c.replace(".", "_"))
-    tables = "paper_tables.md" if preset == "laptop" else f"results/{preset}/paper_tables.md"
+    tables = report_paths(preset)[0]
     return [f"## `{preset}`", "",
             f"{_status(preset)}. Claims, Tables 1 and 2 and the per-cell verdicts: [`{tables}`](../{tables}); "
             f"the aggregates: [`results/{preset}/aggregate.md`](../results/{preset}/aggregate.md); the preset's "

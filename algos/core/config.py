@@ -27,6 +27,20 @@ SECTION = {name: m.section for name, m in METHODS.items()}
 BEYOND_PAPER = tuple(name for name, m in METHODS.items() if m.beyond_paper)  # figures and tables say so
 
 
+def default_preset() -> str:
+    """The preset `snakemake` runs without ``--config preset=...`` (``config/config.yaml``): the one whose
+    Figure 1 and ``paper_tables.md`` sit at the repository's top level (``report_paths``)."""
+    return yaml.safe_load((CONFIG_DIR / "config.yaml").read_text())["preset"]
+
+
+def report_paths(preset: str) -> tuple[str, str]:
+    """Where a preset's ``paper_tables.md`` and figures go: the top level for the default preset, else
+    under ``results/<preset>/``."""
+    if preset == default_preset():
+        return "paper_tables.md", "figures"
+    return f"results/{preset}/paper_tables.md", f"results/{preset}/figures"
+
+
 @cache
 def _schema() -> dict:
     return yaml.safe_load((CONFIG_DIR / "schema.yaml").read_text())
