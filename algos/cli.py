@@ -119,7 +119,7 @@ def cmd_report(args) -> None:
         return
     if args.what == "readme":
         changed = reports.update_readme(args.out or "README.md")
-        print(f"[report] README Table 2 {'rewritten' if changed else 'already up to date'}")
+        print(f"[report] README's Table 2 and Claims blocks {'rewritten' if changed else 'already up to date'}")
         return
     if args.out is None:
         raise ValueError(f"report {args.what} needs --out")

@@ -131,3 +131,16 @@ def test_the_results_page_counts_the_seeds_that_reached_a_level_even_when_the_me
                           "n": [3, 3], "to_0_9": [215000.0, float("inf")], "reached_0_9": [2, 1]})
     row = reach_table(inter)[-1]
     assert row == "| hopper | 4 | 215,000 (2/3) | not reached (1/3) |"
+
+
+def test_the_readmes_claims_block_is_the_default_presets_verdicts():
+    """The README's Claims block is generated (`python -m algos report readme`) from the default
+    preset's committed tables and runs, and its rows per cell are those of that preset's paper_tables.md."""
+    from algos.analysis.reports import README_CLAIMS, readme_claims
+    from algos.core.config import default_preset, report_paths
+
+    start, end = README_CLAIMS
+    block = Path("README.md").read_text().split(start, 1)[1].split(end, 1)[0]
+    assert block == "\n" + readme_claims(default_preset()), "run `python -m algos report readme`"
+    cells = [line for line in block.splitlines() if line.startswith("| ") and not line.startswith("| all cells")]
+    assert cells and all(line in Path(report_paths(default_preset())[0]).read_text() for line in cells)

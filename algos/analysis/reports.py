@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from algos.analysis.claims import claims_markdown
+from algos.analysis.claims import claims_markdown, readme_markdown
 from algos.analysis.metrics import PAPER_TABLE1, cpu_time_kind, interactions_to, mean_time_to_expert, median_ci
-from algos.core.config import BEYOND_PAPER, DISPLAY_NAMES, load_preset
+from algos.core.config import BEYOND_PAPER, DISPLAY_NAMES, default_preset, load_preset
 from algos.core.files import PARTIAL_LOG, atomic_write_text, run_dir
 from algos.core.performance import read_performance
 from algos.core.registry import METHODS
@@ -250,6 +250,8 @@ def table2(preset: str) -> pd.DataFrame:
 
 
 README_TABLE2 = ("<!-- table2:start (python -m algos report readme) -->", "<!-- table2:end -->")
+README_CLAIMS = ("<!-- claims:start (python -m algos report readme, from the default preset's tables) -->",
+                 "<!-- claims:end -->")
 
 
 def experts_markdown(experts_root: Path | str = "experts") -> str:
@@ -278,15 +280,26 @@ def experts_markdown(experts_root: Path | str = "experts") -> str:
     return "\n".join(lines) + "\n"
 
 
+def _replace_block(text: str, markers: tuple[str, str], body: str, source: Path) -> str:
+    start, end = markers
+    if start not in text or end not in text:
+        raise ValueError(f"{source} has no block between {start!r} and {end!r}")
+    head, rest = text.split(start, 1)
+    return f"{head}{start}\n{body}{end}{rest.split(end, 1)[1]}"
+
+
+def readme_claims(preset: str) -> str:
+    """The README's Claims block: ``claims.readme_markdown`` of ``preset``'s committed tables and runs."""
+    return readme_markdown(load_preset(preset), Path("results") / preset, load_runs(preset))
+
+
 def update_readme(readme: Path | str = "README.md", experts_root: Path | str = "experts") -> bool:
-    """Rewrite the README's Table 2 block from the experts' files; True if it changed."""
+    """Rewrite the README's generated blocks, Table 2 from the experts' files and the Claims' verdicts
+    from the default preset's tables; True if it changed."""
     readme = Path(readme)
     text = readme.read_text()
-    start, end = README_TABLE2
-    if start not in text or end not in text:
-        raise ValueError(f"{readme} has no block between {start!r} and {end!r}")
-    head, rest = text.split(start, 1)
-    new = f"{head}{start}\n{experts_markdown(experts_root)}{end}{rest.split(end, 1)[1]}"
+    new = _replace_block(text, README_TABLE2, experts_markdown(experts_root), readme)
+    new = _replace_block(new, README_CLAIMS, readme_claims(default_preset()), readme)
     if new != text:
         atomic_write_text(readme, new)
     return new != text
