@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 import yaml
 
+from algos.core.config import default_preset, load_preset
 from algos.harness.context import LOG_COLUMNS
 from tests.conftest import REPO
 
@@ -202,10 +203,13 @@ def test_a_fresh_clone_keeps_the_committed_files_byte_for_byte(tmp_path):
     assert status() == "", "rendering the committed runs again changed these files"
     # a run missing behind committed reports (a grid still being trained) is trained again by the
     # report's target, not taken for done because the figure exists
-    (clone / "results" / "laptop" / "reacher" / "ds4" / "bc" / "seed0" / "log.csv").unlink()
+    preset = load_preset(default_preset())
+    task = preset["tasks"][0]
+    run = f"results/{preset['name']}/{task}/ds{preset['ds'][task][0]}/bc/seed{preset['seeds'][0]}/log.csv"
+    (clone / run).unlink()
     missing = _snakemake(clone, "-n", "figure1")
     assert missing.returncode == 0 and "Nothing to be done" not in missing.stdout + missing.stderr
-    assert "results/laptop/reacher/ds4/bc/seed0/log.csv" in missing.stdout + missing.stderr
+    assert run in missing.stdout + missing.stderr
 
 
 def test_what_the_workflow_imports_does_not_load_torch():
