@@ -118,7 +118,9 @@ def cmd_report(args) -> None:
         print(f"[report] wrote {out}")
         return
     if args.what == "readme":
-        changed = reports.update_readme(args.out or "README.md")
+        from algos.analysis.readme import update_readme
+
+        changed = update_readme(args.out or "README.md")
         print(f"[report] README's Table 2 and Claims blocks {'rewritten' if changed else 'already up to date'}")
         return
     if args.out is None:
@@ -149,12 +151,14 @@ def cmd_report(args) -> None:
         aggregate_report(args.preset, Path(args.out), Path(args.figure))
         print(f"[report] wrote {args.out} and {args.figure}.{{png,pdf}}")
         return
+    from algos.analysis import figures
+
     algos = args.algos.split(",") if args.algos else None
     if args.what == "figure1":
-        reports.curve_figure(args.preset, args.out, algos or ["ours", "ours_nossf", "ours_int", "bc", "gail"],
+        figures.curve_figure(args.preset, args.out, algos or ["ours", "ours_nossf", "ours_int", "bc", "gail"],
                              title="Figure 1: PRR against interactions")
     elif args.what == "figure2":
-        reports.curve_figure(args.preset, args.out, algos or ["ours", "mgail"], tasks=["hopper"],
+        figures.curve_figure(args.preset, args.out, algos or ["ours", "mgail"], tasks=["hopper"],
                              title="Figure 2: Ours and MGAIL on Hopper")
     elif args.what == "tables":
         reports.write_tables(args.preset, args.out)

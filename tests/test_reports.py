@@ -5,7 +5,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from algos.analysis.reports import curve_figure, table1_markdown
+from algos.analysis.figures import curve_figure
+from algos.analysis.reports import table1_markdown
 
 
 def test_table1_markdown_rounds_and_names_each_cells_criterion():
@@ -136,7 +137,7 @@ def test_the_results_page_counts_the_seeds_that_reached_a_level_even_when_the_me
 def test_the_readmes_claims_block_is_the_default_presets_verdicts():
     """The README's Claims block is generated (`python -m algos report readme`) from the default
     preset's committed tables and runs, and its rows per cell are those of that preset's paper_tables.md."""
-    from algos.analysis.reports import README_CLAIMS, readme_claims
+    from algos.analysis.readme import README_CLAIMS, readme_claims
     from algos.core.config import default_preset, report_paths
 
     start, end = README_CLAIMS

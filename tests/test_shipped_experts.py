@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from algos.analysis.reports import README_TABLE2, experts_markdown
+from algos.analysis.readme import README_TABLE2, experts_markdown
 from algos.core.performance import read_performance
 from algos.core.tasks import TASKS
 

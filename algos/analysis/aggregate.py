@@ -130,7 +130,7 @@ def aggregate_column(preset: str, column: int, runs: pd.DataFrame) -> Aggregate 
 
 def aggregates(preset: str) -> list[Aggregate]:
     """One ``Aggregate`` per dataset column of ``preset`` that has runs."""
-    from algos.analysis.reports import load_runs
+    from algos.analysis.runs import load_runs
 
     cfg = load_preset(preset)
     runs = load_runs(preset)
@@ -144,7 +144,7 @@ def _interval(value: float, interval) -> str:
 
 def markdown(preset: str, found: list[Aggregate]) -> str:
     """``aggregate.md``: the tables of every dataset column."""
-    from algos.analysis.reports import method_label
+    from algos.analysis.runs import method_label
 
     cfg = load_preset(preset)
     out = [f"# Aggregates across tasks ({preset} preset)", "",
@@ -189,7 +189,8 @@ def figure(preset: str, found: list[Aggregate], out_stem: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from algos.analysis.reports import COLORS, _caption, finish_figure, method_label
+    from algos.analysis.figures import COLORS, finish_figure, preset_caption
+    from algos.analysis.runs import method_label
 
     rows = max(1, len(found))
     fig = plt.figure(figsize=(18, 3.6 * rows))
@@ -237,7 +238,7 @@ def figure(preset: str, found: list[Aggregate], out_stem: Path) -> None:
         ax.set_title("probability of improvement", fontsize=9)
         ax.set_xlabel("P(X > Y)")
     caption = (f"Aggregates over tasks and seeds (rliable's statistics; 95% stratified bootstrap intervals, {REPS} "
-               f"replications). {_caption(load_preset(preset))}")
+               f"replications). {preset_caption(load_preset(preset))}")
     finish_figure(fig, caption, out_stem, 220)
 
 

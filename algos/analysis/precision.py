@@ -116,7 +116,7 @@ def figure(preset: dict, runs: Compared, out_stem: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from algos.analysis.reports import finish_figure, seed_stats
+    from algos.analysis.figures import finish_figure, seed_stats
 
     tasks = preset["study"]["precision"]["tasks"]
     fig, axes = plt.subplots(1, len(tasks), figsize=(5 * len(tasks), 3.6), squeeze=False)

@@ -1,4 +1,6 @@
-"""Figures and tables from the run directories: Figure 1, Figure 2, Tables 1 and 2, paper_tables.md.
+"""Tables from the run directories: Tables 1 and 2, the final PRR, the interactions to a PRR level, the
+grid's state, the comparison of two presets, and ``paper_tables.md``, which gathers them with the Claims.
+The curves are ``algos.analysis.figures``; the README's generated blocks ``algos.analysis.readme``.
 
 Every number comes from a ``log.csv`` under ``results/<preset>/`` or an expert's ``performance.json``;
 each table row names the run directories it was computed from.
@@ -12,162 +14,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from algos.analysis.claims import claims_markdown, readme_markdown
+from algos.analysis.claims import claims_markdown
+from algos.analysis.figures import curve_panel, finish_figure, preset_caption
 from algos.analysis.metrics import PAPER_TABLE1, cpu_time_kind, interactions_to, mean_time_to_expert, median_ci
-from algos.core.config import BEYOND_PAPER, DISPLAY_NAMES, default_preset, load_preset
+from algos.analysis.runs import AVERAGED, load_runs, method_label, with_averaged
+from algos.core.config import BEYOND_PAPER, load_preset
 from algos.core.files import PARTIAL_LOG, atomic_write_text, run_dir
 from algos.core.performance import read_performance
-from algos.core.registry import METHODS
-from algos.core.tasks import TASKS, get_task
-
-COLORS = {name: m.color for name, m in METHODS.items()}
-
-
-AVERAGED = "_avg"  # the rows of an Ours-family method's averaged policy: "<algo>_avg" (``with_averaged``)
-
-
-def method_label(algo: str) -> str:
-    """The method's display name; one the paper does not compare with says so."""
-    if algo.endswith(AVERAGED):
-        return f"{DISPLAY_NAMES[algo.removesuffix(AVERAGED)]}, averaged policy (beyond the paper)"
-    return f"{DISPLAY_NAMES[algo]} (beyond the paper)" if algo in BEYOND_PAPER else DISPLAY_NAMES[algo]
-
-
-def with_averaged(runs: pd.DataFrame) -> pd.DataFrame:
-    """``runs`` (``load_runs``' frame) and, right after each Ours-family method's rows, its averaged
-    policy's (``dpig.policy_avg_decay``) as the rows of a method "<algo>_avg" whose PRR and return are
-    the averaged policy's (``prr_avg``, ``return_mean_avg``); runs without an averaged policy add none."""
-    if "prr_avg" not in runs or runs.prr_avg.isna().all():
-        return runs
-    avg = runs[runs.prr_avg.notna()]
-    avg = avg.assign(algo=avg.algo + AVERAGED, prr=avg.prr_avg, return_mean=avg.return_mean_avg)
-    both = pd.concat([runs.assign(_part=0), avg.assign(_part=1)], ignore_index=True)
-    order = {key: i for i, key in enumerate(dict.fromkeys(zip(runs.task, runs.ds, runs.algo)))}
-    key = [order[(t, d, a.removesuffix(AVERAGED))] for t, d, a in zip(both.task, both.ds, both.algo)]
-    return (both.assign(_cell=key).sort_values(["_cell", "_part"], kind="stable")
-            .drop(columns=["_cell", "_part"]).reset_index(drop=True))
-
-
-def load_runs(preset: str, algos: list[str] | None = None, tasks: list[str] | None = None) -> pd.DataFrame:
-    """All finished runs of ``preset`` as one frame: the log rows plus task, ds, algo, seed, run_dir."""
-    cfg = load_preset(preset)
-    frames = []
-    for task in tasks or cfg["tasks"]:
-        for ds in cfg["ds"][task]:
-            for algo in algos or cfg["algos"]:
-                for seed in cfg["seeds"]:
-                    path = run_dir(preset, task, ds, algo, seed)
-                    if (path / "log.csv").is_file():
-                        frame = pd.read_csv(path / "log.csv")
-                        frames.append(frame.assign(task=task, ds=ds, algo=algo, seed=seed, run_dir=str(path)))
-    if not frames:
-        return pd.DataFrame(columns=["interactions", "prr", "cpu_time_s", "task", "ds", "algo", "seed",
-                                     "run_dir"])
-    return pd.concat(frames, ignore_index=True)
-
-
-def _caption(cfg: dict) -> str:
-    return f"preset {cfg['name']}; deviations from the paper: " + "; ".join(cfg["deviations"])
-
-
-# No creation date and no version string in the files: the same runs give the same bytes.
-STABLE_METADATA = {"png": {"Software": None}, "pdf": {"CreationDate": None, "Producer": None}}
-
-
-def finish_figure(fig, caption: str, out_stem: Path, width: int = 150) -> None:
-    """Put ``caption`` under ``fig``, lay it out, save it byte-stably (``save_figure``) and close it."""
-    import matplotlib.pyplot as plt
-
-    fig.text(0.01, -0.02, _wrap(caption, width), fontsize=7, va="top")
-    fig.tight_layout()
-    save_figure(fig, out_stem)
-    plt.close(fig)
-
-
-def save_figure(fig, out_stem: Path) -> None:
-    out_stem.parent.mkdir(parents=True, exist_ok=True)
-    for ext, stable in STABLE_METADATA.items():
-        tmp = out_stem.with_name(f".{out_stem.name}.tmp.{ext}")
-        fig.savefig(tmp, dpi=120, bbox_inches="tight", metadata=stable)
-        tmp.replace(out_stem.with_suffix(f".{ext}"))
-
-
-def _curve_panel(ax, runs: pd.DataFrame, algos: list[str]) -> None:
-    import matplotlib
-    import matplotlib.ticker
-
-    means = [0.0, 1.0]
-    for algo in algos:
-        sub = runs[runs.algo == algo]
-        if sub.empty:
-            continue
-        if (sub.interactions == 0).all():  # an offline method (BC): its final PRR as a level line
-            final = sub.groupby("seed").prr.last()
-            ax.axhline(final.mean(), color=COLORS[algo], ls="--", label=f"{method_label(algo)} (n={len(final)})")
-            means.append(final.mean())
-            continue
-        stats = seed_stats(sub[sub.interactions > 0])
-        label = f"{method_label(algo)} (n={sub.seed.nunique()})"
-        ax.plot(stats.index, stats["mean"], color=COLORS[algo], label=label)
-        ax.fill_between(stats.index, stats["min"], stats["max"], color=COLORS[algo], alpha=0.2)
-        means += list(stats["mean"])
-    ax.axhline(1.0, color="black", lw=0.5, ls=":", label="expert (PRR 1)")
-    # The axis shows every mean; a band (min..max over seeds) that reaches further is cut off.
-    ax.set_ylim(min(means) - 0.1, max(means) + 0.1)
-    ax.set_xscale("log")
-    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-
-
-def seed_stats(runs: pd.DataFrame) -> pd.DataFrame:
-    """Mean, min and max PRR over seeds at every logged interaction count.
-
-    Where the seeds' evaluation points differ (MGAIL counts whole episodes), each seed's curve is
-    interpolated linearly onto the union of the points, inside its own range only.
-    """
-    grid = np.unique(runs.interactions)
-    curves = [np.interp(grid, g.interactions, g.prr, left=np.nan, right=np.nan) for _, g in runs.groupby("seed")]
-    values = pd.DataFrame(np.vstack(curves).T, index=grid)
-    return pd.DataFrame({"mean": values.mean(axis=1), "min": values.min(axis=1), "max": values.max(axis=1)})
-
-
-def curve_figure(preset: str, out_stem: Path, algos: list[str], tasks: list[str] | None = None,
-                 title: str = "") -> None:
-    """PRR against interactions: rows are tasks, columns dataset sizes; band = min..max over seeds."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    cfg = load_preset(preset)
-    runs = load_runs(preset, algos, tasks)
-    tasks = [t for t in (tasks or cfg["tasks"]) if t in set(runs.task)]
-    ncols = max(len(cfg["ds"][t]) for t in tasks)
-    fig, axes = plt.subplots(len(tasks), ncols, figsize=(3.6 * ncols, 2.8 * len(tasks)), squeeze=False)
-    for r, task in enumerate(tasks):
-        for c in range(ncols):
-            ax = axes[r][c]
-            if c >= len(cfg["ds"][task]):
-                ax.axis("off")
-                continue
-            ds = cfg["ds"][task][c]
-            _curve_panel(ax, runs[(runs.task == task) & (runs.ds == ds)], algos)
-            ax.set_title(f"{get_task(task).env_id}, ds = {ds}", fontsize=9)
-            ax.set_xlabel("interactions")
-            ax.set_ylabel("PRR")
-            ax.legend(fontsize=6)
-            print(f"[report] {out_stem.name}: {get_task(task).env_id}, ds = {ds}: "
-                  + ", ".join(ax.get_legend_handles_labels()[1]))
-    fig.suptitle(title, fontsize=10)
-    caption = (f"Lines: mean over seeds; bands: min to max over seeds (cut at the axis, which shows every "
-               f"mean; seeds evaluated at other interaction counts are interpolated between their own "
-               f"points); BC (no interactions): its final PRR. {_caption(cfg)}")
-    finish_figure(fig, caption, out_stem)
-
-
-def _wrap(text: str, width: int = 150) -> str:
-    import textwrap
-
-    return "\n".join(textwrap.wrap(text, width))
+from algos.core.tasks import get_task
 
 
 TABLE1_COLUMNS = ("task", "ds", "ratio", "ours_time_kind", "paper_ratio", "cpu_s_gail", "cpu_s_ours", "criterion_gail",
@@ -247,62 +101,6 @@ def table2(preset: str) -> pd.DataFrame:
                                              if spec.paper_expert[0] > 0 else None),
                      "n_episodes": perf["expert"]["n"], "source": str(perf_dir / "performance.json")})
     return pd.DataFrame(rows)
-
-
-README_TABLE2 = ("<!-- table2:start (python -m algos report readme) -->", "<!-- table2:end -->")
-README_CLAIMS = ("<!-- claims:start (python -m algos report readme, from the default preset's tables) -->",
-                 "<!-- claims:end -->")
-
-
-def experts_markdown(experts_root: Path | str = "experts") -> str:
-    """Table 2 for all six tasks from the shipped experts' files, as the README shows it."""
-    lines = ["| task (ours / paper) | obs dim | act dim | random (ours) | random (paper) | expert (ours) | "
-             "expert (paper) | ours vs paper | TRPO steps (kept chunk) |", "|" + "---|" * 9]
-    pm = lambda m, s: f"{m:.2f} ± {s:.2f}"  # noqa: E731
-    for spec in TASKS.values():
-        folder = Path(experts_root) / spec.name
-        head = (f"| {spec.env_id} / {spec.paper_name} | {spec.obs_dim} / {spec.paper_obs_dim} | "
-                f"{spec.act_dim} / {spec.paper_act_dim} |")
-        paper_random, paper_expert = pm(*spec.paper_random), pm(*spec.paper_expert)
-        if not (folder / "performance.json").is_file():
-            lines.append(f"{head} not yet | {paper_random} | not yet trained | {paper_expert} | | |")
-            continue
-        perf = read_performance(folder)
-        mean = perf["expert"]["mean"]
-        versus = (f"{100 * mean / spec.paper_expert[0]:.0f}%" if spec.paper_expert[0] > 0
-                  else f"{mean - spec.paper_expert[0]:+.2f}")
-        trained = int(pd.read_csv(folder / "training_log.csv").timesteps.iloc[-1])
-        selection = folder / "selection_log.csv"
-        scores = pd.read_csv(selection) if selection.is_file() else pd.DataFrame()
-        kept = int(scores.timesteps[scores.deterministic_return.idxmax()]) if not scores.empty else trained
-        lines.append(f"{head} {pm(perf['random']['mean'], perf['random']['std'])} | {paper_random} | "
-                     f"{pm(mean, perf['expert']['std'])} | {paper_expert} | {versus} | {trained:,} ({kept:,}) |")
-    return "\n".join(lines) + "\n"
-
-
-def _replace_block(text: str, markers: tuple[str, str], body: str, source: Path) -> str:
-    start, end = markers
-    if start not in text or end not in text:
-        raise ValueError(f"{source} has no block between {start!r} and {end!r}")
-    head, rest = text.split(start, 1)
-    return f"{head}{start}\n{body}{end}{rest.split(end, 1)[1]}"
-
-
-def readme_claims(preset: str) -> str:
-    """The README's Claims block: ``claims.readme_markdown`` of ``preset``'s committed tables and runs."""
-    return readme_markdown(load_preset(preset), Path("results") / preset, load_runs(preset))
-
-
-def update_readme(readme: Path | str = "README.md", experts_root: Path | str = "experts") -> bool:
-    """Rewrite the README's generated blocks, Table 2 from the experts' files and the Claims' verdicts
-    from the default preset's tables; True if it changed."""
-    readme = Path(readme)
-    text = readme.read_text()
-    new = _replace_block(text, README_TABLE2, experts_markdown(experts_root), readme)
-    new = _replace_block(new, README_CLAIMS, readme_claims(default_preset()), readme)
-    if new != text:
-        atomic_write_text(readme, new)
-    return new != text
 
 
 def final_table(preset: str) -> pd.DataFrame:
@@ -418,7 +216,7 @@ def comparison_report(preset: str, out_md: Path, out_stem: Path) -> None:
     cells = [(t, ds) for t in cfg["tasks"] for ds in cfg["ds"][t] if ((runs.task == t) & (runs.ds == ds)).any()]
     fig, axes = plt.subplots(1, max(1, len(cells)), figsize=(3.8 * max(1, len(cells)), 3.2), squeeze=False)
     for ax, (task, ds) in zip(axes[0], cells):
-        _curve_panel(ax, runs[(runs.task == task) & (runs.ds == ds)], algos)
+        curve_panel(ax, runs[(runs.task == task) & (runs.ds == ds)], algos)
         ax.set_title(f"{get_task(task).env_id}, ds = {ds}", fontsize=9)
         ax.set_xlabel("interactions")
         ax.set_ylabel("PRR")
@@ -427,8 +225,8 @@ def comparison_report(preset: str, out_md: Path, out_stem: Path) -> None:
         axes[0][0].text(0.5, 0.5, "no finished runs yet", ha="center", transform=axes[0][0].transAxes)
     fig.suptitle(f"{', '.join(map(method_label, cfg['algos']))} ({preset} preset) beside "
                  f"{', '.join(map(method_label, cfg['compare_with']['algos']))} ({other['name']} preset)", fontsize=10)
-    caption = (f"Lines: mean over seeds; bands: min to max over seeds; BC: its final PRR. {_caption(cfg)}. "
-               f"{_caption(other)}")
+    caption = (f"Lines: mean over seeds; bands: min to max over seeds; BC: its final PRR. {preset_caption(cfg)}. "
+               f"{preset_caption(other)}")
     finish_figure(fig, caption, out_stem, 170)
 
     last = runs.groupby(["preset", "task", "ds", "algo", "seed"], sort=False).tail(1)

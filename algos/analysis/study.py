@@ -142,7 +142,7 @@ def figure(preset: dict, out_stem: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from algos.analysis.reports import save_figure, seed_stats
+    from algos.analysis.figures import save_figure, seed_stats
 
     s = preset["study"]
     runs = logged_runs(preset)

@@ -1,0 +1,71 @@
+"""The README's generated blocks: Table 2 from the shipped experts' files, and the Claims' verdicts
+from the default preset's committed tables (``python -m algos report readme``; tests compare both)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+from algos.analysis.claims import readme_markdown
+from algos.analysis.runs import load_runs
+from algos.core.config import default_preset, load_preset
+from algos.core.files import atomic_write_text
+from algos.core.performance import read_performance
+from algos.core.tasks import TASKS
+
+
+README_TABLE2 = ("<!-- table2:start (python -m algos report readme) -->", "<!-- table2:end -->")
+README_CLAIMS = ("<!-- claims:start (python -m algos report readme, from the default preset's tables) -->",
+                 "<!-- claims:end -->")
+
+
+def experts_markdown(experts_root: Path | str = "experts") -> str:
+    """Table 2 for all six tasks from the shipped experts' files, as the README shows it."""
+    lines = ["| task (ours / paper) | obs dim | act dim | random (ours) | random (paper) | expert (ours) | "
+             "expert (paper) | ours vs paper | TRPO steps (kept chunk) |", "|" + "---|" * 9]
+    pm = lambda m, s: f"{m:.2f} ± {s:.2f}"  # noqa: E731
+    for spec in TASKS.values():
+        folder = Path(experts_root) / spec.name
+        head = (f"| {spec.env_id} / {spec.paper_name} | {spec.obs_dim} / {spec.paper_obs_dim} | "
+                f"{spec.act_dim} / {spec.paper_act_dim} |")
+        paper_random, paper_expert = pm(*spec.paper_random), pm(*spec.paper_expert)
+        if not (folder / "performance.json").is_file():
+            lines.append(f"{head} not yet | {paper_random} | not yet trained | {paper_expert} | | |")
+            continue
+        perf = read_performance(folder)
+        mean = perf["expert"]["mean"]
+        versus = (f"{100 * mean / spec.paper_expert[0]:.0f}%" if spec.paper_expert[0] > 0
+                  else f"{mean - spec.paper_expert[0]:+.2f}")
+        trained = int(pd.read_csv(folder / "training_log.csv").timesteps.iloc[-1])
+        selection = folder / "selection_log.csv"
+        scores = pd.read_csv(selection) if selection.is_file() else pd.DataFrame()
+        kept = int(scores.timesteps[scores.deterministic_return.idxmax()]) if not scores.empty else trained
+        lines.append(f"{head} {pm(perf['random']['mean'], perf['random']['std'])} | {paper_random} | "
+                     f"{pm(mean, perf['expert']['std'])} | {paper_expert} | {versus} | {trained:,} ({kept:,}) |")
+    return "\n".join(lines) + "\n"
+
+
+def _replace_block(text: str, markers: tuple[str, str], body: str, source: Path) -> str:
+    start, end = markers
+    if start not in text or end not in text:
+        raise ValueError(f"{source} has no block between {start!r} and {end!r}")
+    head, rest = text.split(start, 1)
+    return f"{head}{start}\n{body}{end}{rest.split(end, 1)[1]}"
+
+
+def readme_claims(preset: str) -> str:
+    """The README's Claims block: ``claims.readme_markdown`` of ``preset``'s committed tables and runs."""
+    return readme_markdown(load_preset(preset), Path("results") / preset, load_runs(preset))
+
+
+def update_readme(readme: Path | str = "README.md", experts_root: Path | str = "experts") -> bool:
+    """Rewrite the README's generated blocks, Table 2 from the experts' files and the Claims' verdicts
+    from the default preset's tables; True if it changed."""
+    readme = Path(readme)
+    text = readme.read_text()
+    new = _replace_block(text, README_TABLE2, experts_markdown(experts_root), readme)
+    new = _replace_block(new, README_CLAIMS, readme_claims(default_preset()), readme)
+    if new != text:
+        atomic_write_text(readme, new)
+    return new != text
