@@ -24,6 +24,7 @@ from algos.core.performance import prr, read_performance
 from algos.core.registry import METHODS
 from algos.data.datasets import load_dataset
 from algos.data.experts import rollout_returns
+from algos.data.minari_io import PREFIX as MINARI, load_minari  # common.demos: minari:<id>, a local Minari dataset
 from algos.harness.context import float_mode
 from algos.harness.precision import bfloat16_missing
 
@@ -33,7 +34,6 @@ BATCH_MAY_DIFFER = ("algo", "seed", "dpig.obs_norm")  # what the members of a ba
 # A finished member's log.csv, copied when another member of its batch diverged: Snakemake deletes a
 # failed job's outputs, and the rerun restores the copy instead of training the member again.
 KEPT_LOG = "log.kept.csv"
-MINARI = "minari:"  # common.demos: a local Minari dataset (algos.data.minari_io)
 
 
 def run_dataset(cfg: dict):
@@ -41,8 +41,6 @@ def run_dataset(cfg: dict):
     the key existed used the deterministic expert's), or the local Minari dataset ``minari:<id>``."""
     mode = cfg.get("demos", "deterministic")
     if mode.startswith(MINARI):
-        from algos.data.minari_io import load_minari
-
         return load_minari(mode.removeprefix(MINARI), cfg["task"], cfg["ds"])
     path = dataset_file(Path(cfg["experts_root"]) / cfg["task"], mode)
     return load_dataset(path, cfg["task"], cfg["ds"], mode)
