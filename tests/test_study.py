@@ -127,11 +127,24 @@ def test_an_unfinished_runs_partial_log_is_reported_as_partial_until_its_log_csv
     assert any(f"`{row['variant']}` (3 seeds, 2 of them partial, so far" in line for line in lines)
 
 
-def _tables(final_rows, inter_rows=(), t1_rows=()):
-    final = pd.DataFrame(final_rows, columns=["task", "ds", "algo", "final_prr"])
-    inter = pd.DataFrame(inter_rows, columns=["task", "ds", "algo", "to_0.9"])
+def _tables(final_rows, inter_rows=(), t1_rows=(), seeds=3):
+    """final.csv, interactions.csv and table1.csv as the claims read them, every row from ``seeds`` seeds."""
+    final = pd.DataFrame(final_rows, columns=["task", "ds", "algo", "final_prr"]).assign(n=seeds)
+    inter = pd.DataFrame(inter_rows, columns=["task", "ds", "algo", "to_0.9"]).assign(n=seeds)
     t1 = pd.DataFrame(t1_rows, columns=["task", "ds", "ratio", "paper_ratio", "criterion_gail", "criterion_ours"])
-    return final, inter, t1
+    return final, inter, t1.assign(n_gail=seeds, n_ours=seeds)
+
+
+def test_a_finding_on_fewer_seeds_than_the_preset_runs_says_so():
+    laptop = load_preset("laptop")  # 3 seeds
+    final, inter, t1 = _tables([("reacher", 4, "ours", 0.95)], [("reacher", 4, "ours", 6000.0),
+                                                              ("reacher", 4, "gail", 30000.0)])
+    runs = pd.DataFrame(columns=["task", "ds", "algo", "interactions", "prr"])
+    _, (c2,) = claims.claim_c2(laptop, final, inter, t1, runs)
+    assert "seeds so far" not in c2.text
+    inter.loc[inter.algo == "gail", "n"] = 1
+    _, (c2,) = claims.claim_c2(laptop, final, inter, t1, runs)
+    assert "GAIL / Ours = 5.0 (seeds so far: GAIL 1 of 3): does not hold" in c2.text
 
 
 def test_claims_rules_separate_holds_fails_and_untestable():

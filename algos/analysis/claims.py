@@ -64,6 +64,20 @@ def _to(inter: pd.DataFrame, task: str, ds: int, algo: str, level: float) -> flo
     return float(row[f"to_{level}"].iloc[0]) if not row.empty else None
 
 
+def _seeds_so_far(preset: dict, counts: dict[str, int]) -> str:
+    """" (seeds so far: GAIL 1 of 3)" where a method's finding rests on fewer seeds than the preset
+    runs (a grid still being trained); "" where every method has all of them."""
+    want = len(preset["seeds"])
+    short = [f"{DISPLAY_NAMES[algo]} {n}" for algo, n in counts.items() if n < want]
+    return f" (seeds so far: {', '.join(short)} of {want})" if short else ""
+
+
+def _n_seeds(table: pd.DataFrame, task: str, ds: int, algos: tuple[str, ...]) -> dict[str, int]:
+    """Seeds behind each method's row of ``table`` (``final.csv`` or ``interactions.csv``) in a cell."""
+    cell = table[(table.task == task) & (table.ds == ds)]
+    return {algo: int(cell[cell.algo == algo].n.iloc[0]) for algo in algos if (cell.algo == algo).any()}
+
+
 def _overall(verdicts: list[str]) -> str:
     if not verdicts:
         return UNTESTABLE
@@ -86,8 +100,9 @@ def claim_c1(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
         v = HOLDS if prr >= REACHED else (UNTESTABLE if budget < paper else FAILS)
         averaged = _final(final, task, ds, "ours_avg")
         also = "" if averaged is None else f"; its averaged policy (beyond the paper) {averaged:.2f}"
+        seeds = _seeds_so_far(preset, _n_seeds(final, task, ds, ("ours",)))
         lines.append(Finding(task, ds, v, f"{task} ds {ds}: final PRR {prr:.2f}{also}, after {budget:,} "
-                                          f"interactions (paper: up to {paper:,}): {v}"))
+                                          f"interactions (paper: up to {paper:,}){seeds}: {v}"))
     return _overall([f.verdict for f in lines]), lines
 
 
@@ -113,9 +128,10 @@ def claim_c2(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
         v, what = _c2_verdict(ours, gail, gail_total, UNTESTABLE if budget < paper else FAILS)
         averaged = _to(inter, task, ds, "ours_avg", REACHED)
         also = "" if averaged is None else f" (its averaged policy, beyond the paper: {_n(averaged)})"
+        seeds = _seeds_so_far(preset, _n_seeds(inter, task, ds, ("ours", "gail")))
         lines.append(Finding(task, ds, v, f"{task} ds {ds} (GAIL {pairs:,} pairs per iteration, Ours' budget "
                                           f"{budget:,}): interactions to PRR {REACHED}: Ours {_n(ours)}{also}, "
-                                          f"GAIL {_n(gail)}; {what}: {v}"))
+                                          f"GAIL {_n(gail)}; {what}{seeds}: {v}"))
     return _overall([f.verdict for f in lines]), lines
 
 
@@ -130,10 +146,11 @@ def claim_c3(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
         v = _c3_verdict(row.ratio, row.criterion_gail, row.criterion_ours)
         pairs, _ = gail_budget(preset, row.task)
         kind = getattr(row, "ours_time_kind", "single runs")
+        seeds = _seeds_so_far(preset, {"ours": row.n_ours, "gail": row.n_gail})
         lines.append(Finding(row.task, row.ds, v, f"{row.task} ds {row.ds} (GAIL {pairs:,} pairs per iteration; "
                                                   f"Ours' CPU time: {kind}): ratio {row.ratio:.2f} (paper "
                                                   f"{row.paper_ratio:.2f}), criteria GAIL {row.criterion_gail} / "
-                                                  f"Ours {row.criterion_ours}: {v}"))
+                                                  f"Ours {row.criterion_ours}{seeds}: {v}"))
     return _overall([f.verdict for f in lines]), lines
 
 
@@ -150,7 +167,8 @@ def _compare(preset, final, task, ds, better: str, worse: str) -> tuple[str, str
     else:
         v = HOLDS if a > b + MARGIN else FAILS
     gap = " (within the margin: no clear difference)" if abs(a - b) <= MARGIN else ""
-    return v, f"{DISPLAY_NAMES[better]} {a:.2f}, {DISPLAY_NAMES[worse]} {b:.2f}{gap}"
+    seeds = _seeds_so_far(preset, _n_seeds(final, task, ds, (better, worse)))
+    return v, f"{DISPLAY_NAMES[better]} {a:.2f}, {DISPLAY_NAMES[worse]} {b:.2f}{gap}{seeds}"
 
 
 def claim_c4(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
@@ -184,8 +202,9 @@ def claim_c6(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
         area = {a: float(np.interp(grid, c.index, c.values).mean()) for a, c in curves.items()}
         best = max(float(c[c.index <= end].max()) for c in curves.values())
         v = UNTESTABLE if best < MEANINGFUL else (HOLDS if area["ours"] > area["mgail"] + MARGIN else FAILS)
+        seeds = _seeds_so_far(preset, {a: cell[cell.algo == a].seed.nunique() for a in ("ours", "mgail")})
         lines.append(Finding("hopper", ds, v, f"hopper ds {ds}: mean PRR over the first {end:,.0f} interactions: "
-                                              f"Ours {area['ours']:.2f}, MGAIL {area['mgail']:.2f}: {v}"))
+                                              f"Ours {area['ours']:.2f}, MGAIL {area['mgail']:.2f}{seeds}: {v}"))
     return _overall([f.verdict for f in lines]), lines
 
 
