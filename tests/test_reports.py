@@ -35,6 +35,22 @@ def test_the_same_runs_render_the_same_bytes(tmp_path):
         assert b"CreationDate" not in first
 
 
+def test_a_panel_tells_whether_any_method_drew_a_curve_against_interactions():
+    """BC alone (no interactions) draws only a level line: the panel says so, and Figure 1 then gives it
+    the online panels' interactions axis and a note instead of a log axis around 1."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from algos.analysis.figures import curve_panel
+
+    bc = pd.DataFrame({"algo": "bc", "seed": [0, 1], "interactions": 0, "prr": [0.8, 0.9]})
+    ours = pd.DataFrame({"algo": "ours", "seed": 0, "interactions": [0, 5000, 10000], "prr": [0.0, 0.3, 0.6]})
+    fig, (a, b) = plt.subplots(1, 2)
+    assert not curve_panel(a, bc, ["ours", "bc"]) and curve_panel(b, pd.concat([bc, ours]), ["ours", "bc"])
+    plt.close(fig)
+
 
 def _fake_run(root, preset, task, ds, algo, seed, prr, every):
     out = root / "results" / preset / task / f"ds{ds}" / algo / f"seed{seed}"

@@ -43,11 +43,13 @@ def save_figure(fig, out_stem: Path) -> None:
         tmp.replace(out_stem.with_suffix(f".{ext}"))
 
 
-def curve_panel(ax, runs: pd.DataFrame, algos: list[str]) -> None:
+def curve_panel(ax, runs: pd.DataFrame, algos: list[str]) -> bool:
+    """Each method's PRR curve on ``ax`` (an offline one's final PRR as a level line); True if any
+    method drew a curve against interactions."""
     import matplotlib
     import matplotlib.ticker
 
-    means = [0.0, 1.0]
+    means, online = [0.0, 1.0], False
     for algo in algos:
         sub = runs[runs.algo == algo]
         if sub.empty:
@@ -62,11 +64,13 @@ def curve_panel(ax, runs: pd.DataFrame, algos: list[str]) -> None:
         ax.plot(stats.index, stats["mean"], color=COLORS[algo], label=label)
         ax.fill_between(stats.index, stats["min"], stats["max"], color=COLORS[algo], alpha=0.2)
         means += list(stats["mean"])
+        online = True
     ax.axhline(1.0, color="black", lw=0.5, ls=":", label="expert (PRR 1)")
     # The axis shows every mean; a band (min..max over seeds) that reaches further is cut off.
     ax.set_ylim(min(means) - 0.1, max(means) + 0.1)
     ax.set_xscale("log")
     ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    return online
 
 
 def seed_stats(runs: pd.DataFrame) -> pd.DataFrame:
@@ -94,6 +98,7 @@ def curve_figure(preset: str, out_stem: Path, algos: list[str], tasks: list[str]
     tasks = [t for t in (tasks or cfg["tasks"]) if t in set(runs.task)]
     ncols = max(len(cfg["ds"][t]) for t in tasks)
     fig, axes = plt.subplots(len(tasks), ncols, figsize=(3.6 * ncols, 2.8 * len(tasks)), squeeze=False)
+    offline_only, spans = [], []
     for r, task in enumerate(tasks):
         for c in range(ncols):
             ax = axes[r][c]
@@ -101,14 +106,23 @@ def curve_figure(preset: str, out_stem: Path, algos: list[str], tasks: list[str]
                 ax.axis("off")
                 continue
             ds = cfg["ds"][task][c]
-            curve_panel(ax, runs[(runs.task == task) & (runs.ds == ds)], algos)
+            if curve_panel(ax, runs[(runs.task == task) & (runs.ds == ds)], algos):
+                spans.append(ax.get_xlim())
+            else:
+                offline_only.append(ax)
             ax.set_title(f"{get_task(task).env_id}, ds = {ds}", fontsize=9)
             ax.set_xlabel("interactions")
             ax.set_ylabel("PRR")
             ax.legend(fontsize=6)
             print(f"[report] {out_stem.name}: {get_task(task).env_id}, ds = {ds}: "
                   + ", ".join(ax.get_legend_handles_labels()[1]))
-    fig.suptitle(title, fontsize=10)
+    for ax in offline_only:  # the other panels' interactions, and a word on why there is no curve
+        if spans:
+            ax.set_xlim(min(low for low, _ in spans), max(high for _, high in spans))
+        ax.text(0.5, 0.5, "no online method has a finished run yet", ha="center", va="center", fontsize=7,
+                transform=ax.transAxes)
+    # above the top row, outside what tight_layout arranges (a tall figure's suptitle overlaps the row)
+    fig.text(0.5, 1.0, title, ha="center", va="bottom", fontsize=10)
     caption = (f"Lines: mean over seeds; bands: min to max over seeds (cut at the axis, which shows every "
                f"mean; seeds evaluated at other interaction counts are interpolated between their own "
                f"points); BC (no interactions): its final PRR. {preset_caption(cfg)}")
