@@ -94,9 +94,12 @@ def cmd_evaluate_run(args) -> None:
 
     _threads(args)
     result = evaluate_run(args.run, args.episodes, args.seed)
+    lengths = result["lengths"]
     print(f"[evaluate-run {args.run}] return {result['return_mean']:.2f} over {result['episodes']} episodes "
           f"(seeds {result['seed']}..{result['seed'] + result['episodes'] - 1}), PRR {result['prr']:.3f}; "
-          f"last log.csv row: {result['logged_return_mean']:.2f}")
+          f"last log.csv row: {result['logged_return_mean']:.2f}; episode length {sum(lengths) / len(lengths):.0f} "
+          f"(min {min(lengths)}, max {max(lengths)}), {result['terminated']} of {len(lengths)} ended by the task "
+          f"(a fall) before the time limit")
 
 
 def cmd_export_minari(args) -> None:

@@ -241,13 +241,15 @@ def _flushes_denormals() -> bool:
 def test_training_and_evaluation_use_the_run_float_mode(experts_root, tmp_path, monkeypatch, flush):
     import algos.harness.run
     import algos.methods.dpig
+    from algos.data.experts import Episode
 
     out = _run(experts_root, tmp_path, "a", extra=[f"common.flush_denormal={str(flush).lower()}"])
     assert yaml.safe_load((out / "config.yaml").read_text())["flush_denormal"] is flush
     seen = []
     monkeypatch.setattr(algos.methods.dpig, "train_batch", lambda *args: seen.append(_flushes_denormals()))
     _run(experts_root, tmp_path, "b", extra=[f"common.flush_denormal={str(flush).lower()}"])
-    monkeypatch.setattr(algos.harness.run, "rollout_returns", lambda *args: seen.append(_flushes_denormals()) or [0.0])
+    monkeypatch.setattr(algos.harness.run, "rollout_episodes",
+                        lambda *args: seen.append(_flushes_denormals()) or [Episode(0.0, 1, False)])
     algos.harness.run.evaluate_run(out)
     assert seen == [flush, flush] and not _flushes_denormals()
 

@@ -35,3 +35,16 @@ def test_a_committed_runs_policy_reproduces_its_last_logged_return(run_dir):
     code from its config.yaml and policy.pt, scores exactly the last row of its log.csv."""
     result = evaluate_run(run_dir)
     assert result["return_mean"] == result["logged_return_mean"]
+
+
+def test_an_episode_knows_whether_the_task_or_the_time_limit_ended_it():
+    """evaluate-run reports episode lengths and falls: Hopper pushed hard one way falls (terminated)
+    long before its 1000-step limit; Reacher never terminates and stops at its 50 steps."""
+    import numpy as np
+
+    from algos.data.experts import rollout_episodes
+
+    (hopper,) = rollout_episodes("hopper", lambda obs: np.ones(3, dtype=np.float32), 1, 0)
+    assert hopper.terminated and 0 < hopper.length < 1000
+    (reacher,) = rollout_episodes("reacher", lambda obs: np.zeros(2, dtype=np.float32), 1, 0)
+    assert not reacher.terminated and reacher.length == 50

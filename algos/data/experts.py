@@ -20,7 +20,7 @@ import shutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import torch
@@ -237,20 +237,34 @@ def load_expert(path: Path | str) -> Expert:
                   float(stats.clip_obs), float(stats.epsilon))
 
 
-def rollout_returns(task: str, act, episodes: int, seed: int) -> list[float]:
-    """Returns of ``episodes`` episodes of ``act(obs) -> action``; episode i is reset with seed + i."""
+class Episode(NamedTuple):
+    """One evaluation episode: its return, its length, and whether the task ended it (``terminated``:
+    the agent fell or left the healthy range) rather than the time limit."""
+
+    ret: float
+    length: int
+    terminated: bool
+
+
+def rollout_episodes(task: str, act, episodes: int, seed: int) -> list[Episode]:
+    """``episodes`` episodes of ``act(obs) -> action``; episode i is reset with seed + i."""
     env = make_env(task)
-    returns = []
+    out = []
     for i in range(episodes):
         obs, _ = env.reset(seed=seed + i)
-        total, done = 0.0, False
-        while not done:
+        total, steps, terminated, truncated = 0.0, 0, False, False
+        while not (terminated or truncated):
             obs, reward, terminated, truncated, _ = env.step(act(obs))
             total += float(reward)
-            done = terminated or truncated
-        returns.append(total)
+            steps += 1
+        out.append(Episode(total, steps, bool(terminated)))
     env.close()
-    return returns
+    return out
+
+
+def rollout_returns(task: str, act, episodes: int, seed: int) -> list[float]:
+    """Returns of ``rollout_episodes``."""
+    return [episode.ret for episode in rollout_episodes(task, act, episodes, seed)]
 
 
 def _summary(returns: list[float], seed: int) -> dict:

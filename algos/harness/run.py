@@ -23,7 +23,7 @@ from algos.core.files import atomic_write_text, dataset_file, run_dir
 from algos.core.performance import prr, read_performance
 from algos.core.registry import METHODS
 from algos.data.datasets import load_dataset
-from algos.data.experts import rollout_returns
+from algos.data.experts import rollout_episodes
 from algos.data.minari_io import PREFIX as MINARI, load_minari  # common.demos: minari:<id>, a local Minari dataset
 from algos.harness.context import float_mode
 from algos.harness.precision import bfloat16_missing
@@ -197,14 +197,17 @@ def evaluate_run(out: Path, episodes: int | None = None, seed: int | None = None
     """Evaluate a finished run's final policy; by default with its own evaluation episodes and seeds,
     which reproduces the last row of its ``log.csv``.
 
-    Returns the returns, their mean and PRR, and the last logged mean return.
+    Returns the returns, their mean and PRR, the episodes' lengths, how many the task ended (a fall)
+    before the time limit, and the last logged mean return.
     """
     act, cfg = load_policy(out)
     episodes, seed = episodes or cfg["eval_episodes"], cfg["eval_seed"] if seed is None else seed
     with float_mode(cfg.get("flush_denormal", False)):  # runs from before the setting kept denormals
-        returns = rollout_returns(cfg["task"], act, episodes, seed)
+        played = rollout_episodes(cfg["task"], act, episodes, seed)
     performance = read_performance(Path(cfg["experts_root"]) / cfg["task"])
     last = pd.read_csv(Path(out) / "log.csv").iloc[-1]
+    returns = [e.ret for e in played]
     mean = float(np.mean(returns))
     return {"returns": returns, "return_mean": mean, "prr": prr(mean, performance),
+            "lengths": [e.length for e in played], "terminated": sum(e.terminated for e in played),
             "logged_return_mean": float(last["return_mean"]), "episodes": episodes, "seed": seed}
