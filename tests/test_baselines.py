@@ -133,3 +133,18 @@ def test_training_clock_leaves_out_the_time_it_stands_still():
     busy(0.05)  # stopped
     cpu, wall = clock.read()
     assert 0.05 <= cpu < 0.07 and wall >= cpu
+
+
+def test_a_coordinate_constant_in_the_expert_data_is_centred_not_scaled():
+    """Ant's expert data holds 54 contact-force coordinates that are exactly 0; standardised by a floored
+    std, a learner's contact of 0.5 would reach the networks as 5e5. Such a coordinate keeps std 1."""
+    import numpy as np
+
+    from algos.harness.networks import obs_stats
+
+    states = np.array([[1.0, 0.0, 2.0], [3.0, 0.0, 2.0 + 1e-9], [5.0, 0.0, 2.0]])
+    mean, std = obs_stats("expert", states)
+    assert np.allclose(mean, states.mean(0)) and std[0] == states[:, 0].std()
+    assert std[1] == std[2] == 1.0
+    assert (np.array([3.0, 0.5, 2.0]) - mean)[1] / std[1] == 0.5
+    assert np.array_equal(obs_stats("none", states)[1], np.ones(3))

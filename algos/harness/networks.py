@@ -62,13 +62,20 @@ class DeterministicPolicy(BoundedPolicy):
         return self.squash(self.net(obs))
 
 
+CONSTANT_STD = 1e-6  # a coordinate of the expert data with a smaller std counts as constant
+
+
 def obs_stats(mode: str, expert_states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(mean, std) of an ``obs_norm`` mode: ``none`` gives (0, 1); ``expert`` the expert data's mean and
-    std (std floored at 1e-6). ``expert_states``: (n, obs_dim)."""
+    std, except that a coordinate constant in the expert data (std below ``CONSTANT_STD``) is centred
+    and not scaled (std 1): Ant's contact forces that the expert never makes are exactly 0 in its data,
+    and dividing the learner's by a floored std would feed the networks values near 1e6.
+    ``expert_states``: (n, obs_dim)."""
     dim = expert_states.shape[1]
     if mode == "none":
         return np.zeros(dim), np.ones(dim)
-    return expert_states.mean(0), np.maximum(expert_states.std(0), 1e-6)
+    std = expert_states.std(0)
+    return expert_states.mean(0), np.where(std < CONSTANT_STD, 1.0, std)
 
 
 def expert_pairs(dataset, subsample: int) -> tuple[np.ndarray, np.ndarray]:
