@@ -8,10 +8,11 @@ experts_root: experts
 deviations:
 - Gymnasium -v5 tasks instead of Gym -v1 (observation sizes differ for Reacher, Ant,
   Humanoid)
-- 'inputs standardised by the expert data''s mean and std (obs_norm: expert) for Ours,
-  its ablations and BC: the paper does not say how inputs are scaled; the study (results/study/study.md)
-  measured that it decides the result; GAIL''s own pipeline (Ho & Ermon) standardises
-  by the expert data'
+- 'inputs standardised by the expert data''s mean and std (obs_norm: expert; a coordinate
+  that is constant in the expert data, as the contact forces Ant''s expert never makes,
+  is centred and not scaled) for Ours, its ablations and BC: the paper does not say
+  how inputs are scaled; the study (results/study/study.md) measured that it decides
+  the result; GAIL''s own pipeline (Ho & Ermon) standardises by the expert data'
 - 'beyond the paper: an averaged policy (moving average of the policy''s weights,
   decay 0.9999 per update) evaluated beside each Ours-family evaluation (return_mean_avg,
   prr_avg); the figures draw the paper''s policy'
