@@ -17,7 +17,7 @@ from algos.data.datasets import load_dataset
 from algos.harness.networks import CONSTANT_STD, obs_stats
 
 
-def random_states(task: str, episodes: int, seed: int) -> tuple[np.ndarray, int]:
+def random_states(task: str, episodes: int, seed: int) -> np.ndarray:
     """States (n, obs_dim) of ``episodes`` episodes of uniform random actions (action space seeded with
     ``seed``, episode i reset with seed + i)."""
     env = make_env(task)
@@ -30,7 +30,7 @@ def random_states(task: str, episodes: int, seed: int) -> tuple[np.ndarray, int]
             obs, _, terminated, truncated, _ = env.step(env.action_space.sample())
             states.append(obs)
             done = terminated or truncated
-    return np.array(states), episodes
+    return np.array(states)
 
 
 def main() -> None:
@@ -46,10 +46,10 @@ def main() -> None:
     constant = expert.std(0) < CONSTANT_STD
     print(f"{args.task} ds {args.ds} ({args.demos}): {constant.sum()} of {constant.size} coordinates "
           f"constant in the expert data")
-    states, episodes = random_states(args.task, args.episodes, args.seed)
-    touched = np.abs(states[:, constant] - expert.mean(0)[constant]) > 0
-    print(f"random policy: {episodes} episodes, {len(states)} states; {touched.any(1).sum()} states move a "
-          f"constant coordinate (by up to {np.abs(states[:, constant]).max(initial=0.0):.3g})")
+    states = random_states(args.task, args.episodes, args.seed)
+    moved = np.abs(states[:, constant] - expert.mean(0)[constant])
+    print(f"random policy: {args.episodes} episodes, {len(states)} states; {(moved > 0).any(1).sum()} states move "
+          f"a constant coordinate (by up to {moved.max(initial=0.0):.3g})")
     mean, std = obs_stats("expert", expert)
     for name, scale in (("std floored at 1e-6", np.maximum(expert.std(0), 1e-6)), ("obs_stats", std)):
         z = np.abs((states - mean) / scale)

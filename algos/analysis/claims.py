@@ -340,17 +340,22 @@ def verdict_table(preset: dict, findings: dict[str, list[Finding]]) -> list[str]
     return [*lines, ""]
 
 
-def decide_claims(preset: dict, tables_dir: Path, runs: pd.DataFrame) -> dict[str, tuple[str, list[Finding]]]:
-    """Each claim's key -> (overall verdict, its findings per cell), from the preset's tables
-    (``final.csv``, ``interactions.csv``, ``table1.csv`` in ``tables_dir``) and ``runs`` (``load_runs``)."""
-    tables = {name: pd.read_csv(Path(tables_dir) / f"{name}.csv") for name in ("final", "interactions", "table1")}
+def read_tables(tables_dir: Path) -> dict[str, pd.DataFrame]:
+    """The preset's tables the claims read: ``final.csv``, ``interactions.csv``, ``table1.csv``."""
+    return {name: pd.read_csv(Path(tables_dir) / f"{name}.csv") for name in ("final", "interactions", "table1")}
+
+
+def decide_claims(preset: dict, tables: dict[str, pd.DataFrame],
+                  runs: pd.DataFrame) -> dict[str, tuple[str, list[Finding]]]:
+    """Each claim's key -> (overall verdict, its findings per cell), from ``read_tables``' tables and
+    ``runs`` (``load_runs``)."""
     return {key: decide(preset, tables["final"], tables["interactions"], tables["table1"], runs)
             for key, _, _, decide in CLAIMS}
 
 
 def readme_markdown(preset: dict, tables_dir: Path, runs: pd.DataFrame) -> str:
     """The README's short form of the Claims: the verdict of each claim per cell and over all cells."""
-    decided = decide_claims(preset, tables_dir, runs)
+    decided = decide_claims(preset, read_tables(tables_dir), runs)
     per_cell = verdict_table(preset, {key: findings for key, (_, findings) in decided.items()})[2:-1]
     if not per_cell:
         return "No cell of this preset has the runs any claim needs yet.\n"
@@ -361,13 +366,13 @@ def readme_markdown(preset: dict, tables_dir: Path, runs: pd.DataFrame) -> str:
 
 def claims_markdown(preset: dict, tables_dir: Path, runs: pd.DataFrame) -> str:
     """The *Claims* section for the tasks ``preset`` ran."""
-    tables = {name: pd.read_csv(Path(tables_dir) / f"{name}.csv") for name in ("final", "interactions", "table1")}
+    tables = read_tables(tables_dir)
     out = ["## Claims", "",
            f"Each claim of the paper, the rule that decides it here, and the verdict: *{HOLDS}*, *{FAILS}*, "
            f"or *{UNTESTABLE}* (a run that stopped long before the paper's budget cannot refute a claim "
            "about where training ends; a comparison of two methods that both stayed below PRR "
            f"{MEANINGFUL} says nothing about either).", ""]
-    decided = decide_claims(preset, tables_dir, runs)
+    decided = decide_claims(preset, tables, runs)
     out += verdict_table(preset, {key: findings for key, (_, findings) in decided.items()})
     for key, claim, rule, _ in CLAIMS:
         verdict, lines = decided[key]

@@ -87,7 +87,8 @@ def grid_section(preset: str) -> list[str]:
             f"settings and deviations: [`config/presets/{preset}.yaml`](../config/presets/{preset}.yaml).", "",
             "Final PRR, mean over seeds (min to max), n seeds (`final.csv`):", "", *final_prr_table(final), "",
             "Interactions to PRR 0.9: the median over seeds, a seed that never reached it counted as never, "
-            "so \"not reached\" unless most seeds did (seeds that reached it / seeds) (`interactions.csv`):", "", *reach_table(inter), ""]
+            "so \"not reached\" unless most seeds did (seeds that reached it / seeds) (`interactions.csv`):", "",
+            *reach_table(inter), ""]
 
 
 def study_section() -> list[str]:
