@@ -148,3 +148,18 @@ def test_a_coordinate_constant_in_the_expert_data_is_centred_not_scaled():
     assert std[1] == std[2] == 1.0
     assert (np.array([3.0, 0.5, 2.0]) - mean)[1] / std[1] == 0.5
     assert np.array_equal(obs_stats("none", states)[1], np.ones(3))
+
+
+def test_a_constant_coordinate_is_found_by_equality_not_by_its_float32_std():
+    """Humanoid's body masses: 74,989 equal float32 values have a float32 std of 4e-4 (the rounding of
+    their float32 mean), far above the std threshold; they are still constant, centred on their value."""
+    import numpy as np
+
+    from algos.harness.networks import CONSTANT_STD, obs_stats
+
+    rng = np.random.default_rng(0)
+    states = np.stack([rng.normal(size=74_989), np.full(74_989, 1.2295402)], 1).astype(np.float32)
+    assert states.std(0)[1] > 100 * CONSTANT_STD  # summed row by row, as obs_stats sums
+    mean, std = obs_stats("expert", states)
+    assert std[1] == 1.0 and mean[1] == states[0, 1]
+    assert std[0] == states.std(0)[0] and mean[0] == states.mean(0)[0]

@@ -14,7 +14,7 @@ import numpy as np
 from algos.core.files import dataset_file
 from algos.core.tasks import make_env
 from algos.data.datasets import load_dataset
-from algos.harness.networks import CONSTANT_STD, obs_stats
+from algos.harness.networks import constant_coordinates, obs_stats
 
 
 def random_states(task: str, episodes: int, seed: int) -> np.ndarray:
@@ -43,19 +43,19 @@ def main() -> None:
     args = parser.parse_args()
     expert = load_dataset(dataset_file(f"experts/{args.task}", args.demos), args.task, args.ds,
                           args.demos).states_actions()[0]
-    constant = expert.std(0) < CONSTANT_STD
+    constant = constant_coordinates(expert)
     print(f"{args.task} ds {args.ds} ({args.demos}): {constant.sum()} of {constant.size} coordinates "
           f"constant in the expert data")
     states = random_states(args.task, args.episodes, args.seed)
-    moved = np.abs(states[:, constant] - expert.mean(0)[constant])
+    mean, std = obs_stats("expert", expert)
+    moved = np.abs(states[:, constant] - mean[constant])
     print(f"random policy: {args.episodes} episodes, {len(states)} states; {(moved > 0).any(1).sum()} states move "
           f"a constant coordinate (by up to {moved.max(initial=0.0):.3g})")
-    mean, std = obs_stats("expert", expert)
     for name, scale in (("std floored at 1e-6", np.maximum(expert.std(0), 1e-6)), ("obs_stats", std)):
         z = np.abs((states - mean) / scale)
-        print(f"  standardised, {name}: max |z| {z.max():.3g}, 99th percentile of a state's max |z| "
-              f"{np.percentile(z.max(1), 99):.3g}")
-
+        worst = int(z.max(0).argmax())
+        print(f"  standardised, {name}: max |z| {z.max():.3g} (coordinate {worst}, expert std {expert.std(0)[worst]:.3g}), "
+              f"99th percentile of a state's max |z| {np.percentile(z.max(1), 99):.3g}")
 
 if __name__ == "__main__":
     main()

@@ -65,17 +65,27 @@ class DeterministicPolicy(BoundedPolicy):
 CONSTANT_STD = 1e-6  # a coordinate of the expert data with a smaller std counts as constant
 
 
+def constant_coordinates(expert_states: np.ndarray) -> np.ndarray:
+    """(obs_dim,) bool: the coordinates of ``expert_states`` (n, obs_dim) that are constant, every value
+    the same or std below ``CONSTANT_STD``. Equality, not the std alone: a float32 std of a constant
+    column carries the rounding of its float32 mean (Humanoid's body masses, 74,989 equal values, have
+    a float32 std of 4e-4 to 6e-3)."""
+    return (expert_states.max(0) == expert_states.min(0)) | (expert_states.std(0) < CONSTANT_STD)
+
+
 def obs_stats(mode: str, expert_states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(mean, std) of an ``obs_norm`` mode: ``none`` gives (0, 1); ``expert`` the expert data's mean and
-    std, except that a coordinate constant in the expert data (std below ``CONSTANT_STD``) is centred
-    and not scaled (std 1): Ant's contact forces that the expert never makes are exactly 0 in its data,
-    and dividing the learner's by a floored std would feed the networks values near 1e6.
-    ``expert_states``: (n, obs_dim)."""
+    std, except that a constant coordinate (``constant_coordinates``) is centred and not scaled (std 1;
+    the mean of one that holds a single value is that value): Ant's contact forces that the expert never
+    makes are exactly 0 in its data, and dividing the learner's by a floored std would feed the networks
+    values near 1e6. ``expert_states``: (n, obs_dim)."""
     dim = expert_states.shape[1]
     if mode == "none":
         return np.zeros(dim), np.ones(dim)
-    std = expert_states.std(0)
-    return expert_states.mean(0), np.where(std < CONSTANT_STD, 1.0, std)
+    constant = constant_coordinates(expert_states)
+    single_value = expert_states.max(0) == expert_states.min(0)
+    mean = np.where(single_value, expert_states[0], expert_states.mean(0))
+    return mean, np.where(constant, 1.0, expert_states.std(0))
 
 
 def expert_pairs(dataset, subsample: int) -> tuple[np.ndarray, np.ndarray]:
