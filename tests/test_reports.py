@@ -150,6 +150,27 @@ def test_the_results_page_counts_the_seeds_that_reached_a_level_even_when_the_me
     assert row == "| hopper | 4 | 215,000 (2/3) | not reached (1/3) |"
 
 
+def test_the_cpu_table_is_each_finished_runs_last_cpu_time_per_interaction(tmp_path, monkeypatch):
+    """Training CPU per run: the last cpu_time_s of each finished log (a partial one is not counted),
+    its batch size from config.yaml, and CPU ms per interaction; an offline method has none."""
+    import yaml
+
+    from algos.analysis.results_page import cpu_table
+
+    monkeypatch.chdir(tmp_path)
+    for seed, prr in ((0, [0.0, 0.5, 0.9]), (1, [0.0, 0.5, 0.9, 1.0, 1.0])):
+        _log_run(tmp_path, "hopper", "ours", seed, prr)
+    _log_run(tmp_path, "hopper", "ours", 2, [0.0] * 9, name="partial_log.csv")
+    _log_run(tmp_path, "hopper", "bc", 0, [0.5], every=0)
+    for algo, seed, size in (("ours", 0, 3), ("ours", 1, 3), ("ours", 2, 3), ("bc", 0, 1)):
+        config = tmp_path / "results/six_tasks/hopper/ds4" / algo / f"seed{seed}" / "config.yaml"
+        config.write_text(yaml.safe_dump({"algo": algo, **({"batch": {"size": size}} if size > 1 else {})}))
+    lines = cpu_table("six_tasks")
+    # seed 0: 2 s for 10k interactions, seed 1: 4 s for 20k: 0.2 ms per interaction each
+    assert lines[2:] == ["| hopper | 4 | Ours | 2 | 3 | 20,000 | 3 (2 to 4) | 0.20 |",
+                         "| hopper | 4 | BC | 1 | 1 | 0 | 0 (0 to 0) | - (offline) |"]
+
+
 def test_the_readmes_claims_block_is_the_default_presets_verdicts():
     """The README's Claims block is generated (`python -m algos report readme`) from the default
     preset's committed tables and runs, and its rows per cell are those of that preset's paper_tables.md."""

@@ -54,8 +54,8 @@ def main() -> None:
     for name, scale in (("std floored at 1e-6", np.maximum(expert.std(0), 1e-6)), ("obs_stats", std)):
         z = np.abs((states - mean) / scale)
         worst = int(z.max(0).argmax())
-        print(f"  standardised, {name}: max |z| {z.max():.3g} (coordinate {worst}, expert std {expert.std(0)[worst]:.3g}), "
-              f"99th percentile of a state's max |z| {np.percentile(z.max(1), 99):.3g}")
+        print(f"  standardised, {name}: max |z| {z.max():.3g} (coordinate {worst}, expert std "
+              f"{expert.std(0)[worst]:.3g}), 99th percentile of a state's max |z| {np.percentile(z.max(1), 99):.3g}")
 
 if __name__ == "__main__":
     main()
