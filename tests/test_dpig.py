@@ -559,6 +559,28 @@ def test_a_members_state_is_a_single_runs_state():
             torch.testing.assert_close(a[1], b[0], rtol=0, atol=1e-6)
 
 
+def test_a_members_checkpoint_holds_its_own_rows_not_the_batchs_storage():
+    """torch.save writes a view's whole storage: a member's buffer saved as a slice of the batch's
+    (K, capacity, dim) tensor made each member's checkpoint of an Ant batch of 9 1.2 GB. Every tensor of a
+    member's state owns exactly its own bytes."""
+    batch = make_agent(members=VARIANTS)
+    for _ in range(3):
+        batch.update()
+
+    def tensors(tree):
+        if isinstance(tree, torch.Tensor):
+            yield tree
+        elif isinstance(tree, dict):
+            for value in tree.values():
+                yield from tensors(value)
+        elif isinstance(tree, (list, tuple)):
+            for value in tree:
+                yield from tensors(value)
+
+    state = tensors(batch.member_state_dict(1))
+    assert all(t.untyped_storage().nbytes() == t.numel() * t.element_size() for t in state)
+
+
 def test_the_averaged_policy_is_the_bias_corrected_moving_average_of_the_weights():
     """After t updates the averaged policy's weights are sum_i (1 - d) d^(t - i) theta_i / (1 - d^t)
     over the policy's weights theta_1..theta_t after each update; it is never acted on."""

@@ -28,8 +28,10 @@ class ReplayBuffer:
         self.sizes, self.nexts = [self.sizes[k] for k in members], [self.nexts[k] for k in members]
 
     def member_state_dict(self, k: int) -> dict:
+        """Member k's filled rows, copied: a view would carry the whole (K, capacity, dim) storage into
+        ``torch.save`` (on Humanoid, 3.9 GB per member of a batch of 9 at a 300k capacity)."""
         size = self.sizes[k]
-        return {"states": self.states[k, :size].cpu(), "actions": self.actions[k, :size].cpu(),
+        return {"states": self.states[k, :size].cpu().clone(), "actions": self.actions[k, :size].cpu().clone(),
                 "size": size, "next": self.nexts[k]}
 
     def load_member(self, k: int, state: dict) -> None:
