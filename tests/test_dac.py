@@ -96,6 +96,37 @@ def test_absorbing_transition_after_termination_only_in_the_learners_buffer():
     assert not buffer.dones[:4].any() and not buffer.rewards[:4].any()
 
 
+def _filled_buffer(capacity: int, added: int) -> DiscriminatorReplayBuffer:
+    import gymnasium as gym
+
+    buffer = DiscriminatorReplayBuffer(capacity, gym.spaces.Box(-np.inf, np.inf, (4,), np.float32),
+                                       gym.spaces.Box(-1, 1, (2,), np.float32), device="cpu")
+    for i in range(added):
+        s = np.full((1, 4), i, np.float32)
+        buffer.add(s, s + 1, np.full((1, 2), 0.5), np.array([0.0]), np.array([False]), _info(False))
+    return buffer
+
+
+@pytest.mark.parametrize("added", [3, 12])  # part-filled, and wrapped around (full)
+def test_the_buffer_unpickles_to_the_same_buffer(added):
+    import pickle
+
+    buffer = _filled_buffer(10, added)
+    again = pickle.loads(pickle.dumps(buffer))
+    assert (again.pos, again.full, again.buffer_size) == (buffer.pos, buffer.full, 10)
+    for name in ("observations", "next_observations", "actions", "rewards", "dones", "timeouts"):
+        np.testing.assert_array_equal(getattr(again, name), getattr(buffer, name))
+
+
+def test_the_buffer_pickles_its_filled_rows_only():
+    """A checkpoint holds SB3's pickled buffer: its filled rows only, not the buffer_size rows its arrays
+    hold from the start (DAC's 1M rows of Humanoid's 349 inputs: 2.8 GB from the first checkpoint on)."""
+    import pickle
+
+    small, large = (len(pickle.dumps(_filled_buffer(capacity, 3))) for capacity in (10, 100_000))
+    assert large - small < 100  # the whole arrays would add 100,000 x 13 float32s (5.2 MB)
+
+
 def test_absorbing_pairs_for_terminated_expert_trajectories_only():
     def trajectory(length, terminated):
         return Trajectory(np.arange((length + 1) * 3, dtype=np.float32).reshape(length + 1, 3),

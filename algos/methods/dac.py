@@ -219,6 +219,9 @@ class DiscriminatorTrainer:
 
 # --- the generator: SB3's TD3 with DAC's buffer, critic and schedule ---------------------------------
 
+BUFFER_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")  # SB3's, by row
+
+
 class DiscriminatorReplayBuffer(ReplayBuffer):
     """SB3's replay buffer with DAC's rewards and absorbing states (one environment)."""
 
@@ -229,7 +232,18 @@ class DiscriminatorReplayBuffer(ReplayBuffer):
         self.discriminator: Discriminator | None = None  # attached by ``configure``, never pickled
 
     def __getstate__(self) -> dict:
-        return {**self.__dict__, "discriminator": None}
+        """Pickled (SB3's ``save_replay_buffer``) without the discriminator and with the filled rows only:
+        the arrays hold ``buffer_size`` rows from the start (2.8 GB of observations on Humanoid)."""
+        filled = self.buffer_size if self.full else self.pos
+        return {**self.__dict__, "discriminator": None,
+                **{name: getattr(self, name)[:filled] for name in BUFFER_ARRAYS}}
+
+    def __setstate__(self, state: dict) -> None:
+        for name in BUFFER_ARRAYS:
+            rows = state[name]
+            state[name] = np.zeros((state["buffer_size"], *rows.shape[1:]), rows.dtype)
+            state[name][:len(rows)] = rows
+        self.__dict__.update(state)
 
     def add(self, obs, next_obs, action, reward, done, infos) -> None:
         """Store (s, a, s') with reward 0 and done False; a terminated episode's s' is s_a, followed by the
