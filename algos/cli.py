@@ -99,7 +99,8 @@ def cmd_evaluate_run(args) -> None:
           f"(seeds {result['seed']}..{result['seed'] + result['episodes'] - 1}), PRR {result['prr']:.3f}; "
           f"last log.csv row: {result['logged_return_mean']:.2f}; episode length {sum(lengths) / len(lengths):.0f} "
           f"(min {min(lengths)}, max {max(lengths)}), {result['terminated']} of {len(lengths)} ended by the task "
-          f"(a fall) before the time limit")
+          f"(a fall) before the time limit; action coordinates at a bound (within 1% of the range): "
+          f"{result['at_bound']:.1%}")
 
 
 def cmd_export_minari(args) -> None:

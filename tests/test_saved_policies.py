@@ -45,6 +45,16 @@ def test_an_episode_knows_whether_the_task_or_the_time_limit_ended_it():
     from algos.data.experts import rollout_episodes
 
     (hopper,) = rollout_episodes("hopper", lambda obs: np.ones(3, dtype=np.float32), 1, 0)
-    assert hopper.terminated and 0 < hopper.length < 1000
+    assert hopper.terminated and 0 < hopper.length < 1000 and hopper.at_bound == 1.0
     (reacher,) = rollout_episodes("reacher", lambda obs: np.zeros(2, dtype=np.float32), 1, 0)
-    assert not reacher.terminated and reacher.length == 50
+    assert not reacher.terminated and reacher.length == 50 and reacher.at_bound == 0.0
+
+
+def test_the_fraction_of_actions_at_a_bound_counts_each_coordinate_within_1_percent_of_the_range():
+    import numpy as np
+
+    from algos.data.experts import at_bound_fraction
+
+    low, high = np.array([-1.0, 0.0]), np.array([1.0, 10.0])
+    actions = np.array([[-0.99, 9.95], [0.97, 0.05], [0.0, 5.0], [1.0, 0.2]])
+    assert at_bound_fraction(actions, low, high) == 4 / 8  # -0.99, 9.95, 0.05, 1.0

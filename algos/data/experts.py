@@ -238,26 +238,35 @@ def load_expert(path: Path | str) -> Expert:
 
 
 class Episode(NamedTuple):
-    """One evaluation episode: its return, its length, and whether the task ended it (``terminated``:
-    the agent fell or left the healthy range) rather than the time limit."""
+    """One evaluation episode: its return, its length, whether the task ended it (``terminated``:
+    the agent fell or left the healthy range) rather than the time limit, and the fraction of its
+    action coordinates at a bound of the action space (``at_bound``, as ``at_bound_fraction``)."""
 
     ret: float
     length: int
     terminated: bool
+    at_bound: float
+
+
+def at_bound_fraction(actions: np.ndarray, low: np.ndarray, high: np.ndarray) -> float:
+    """The fraction of the coordinates of ``actions`` (n, act_dim) within 1% of the range from a bound."""
+    margin = 0.01 * (high - low)
+    return float(((actions <= low + margin) | (actions >= high - margin)).mean())
 
 
 def rollout_episodes(task: str, act, episodes: int, seed: int) -> list[Episode]:
     """``episodes`` episodes of ``act(obs) -> action``; episode i is reset with seed + i."""
     env = make_env(task)
+    low, high = env.action_space.low, env.action_space.high
     out = []
     for i in range(episodes):
         obs, _ = env.reset(seed=seed + i)
-        total, steps, terminated, truncated = 0.0, 0, False, False
+        total, actions, terminated, truncated = 0.0, [], False, False
         while not (terminated or truncated):
-            obs, reward, terminated, truncated, _ = env.step(act(obs))
+            actions.append(act(obs))
+            obs, reward, terminated, truncated, _ = env.step(actions[-1])
             total += float(reward)
-            steps += 1
-        out.append(Episode(total, steps, bool(terminated)))
+        out.append(Episode(total, len(actions), bool(terminated), at_bound_fraction(np.array(actions), low, high)))
     env.close()
     return out
 

@@ -198,7 +198,8 @@ def evaluate_run(out: Path, episodes: int | None = None, seed: int | None = None
     which reproduces the last row of its ``log.csv``.
 
     Returns the returns, their mean and PRR, the episodes' lengths, how many the task ended (a fall)
-    before the time limit, and the last logged mean return.
+    before the time limit, the fraction of the policy's action coordinates at a bound over all its
+    steps, and the last logged mean return.
     """
     act, cfg = load_policy(out)
     episodes, seed = episodes or cfg["eval_episodes"], cfg["eval_seed"] if seed is None else seed
@@ -210,4 +211,5 @@ def evaluate_run(out: Path, episodes: int | None = None, seed: int | None = None
     mean = float(np.mean(returns))
     return {"returns": returns, "return_mean": mean, "prr": prr(mean, performance),
             "lengths": [e.length for e in played], "terminated": sum(e.terminated for e in played),
+            "at_bound": sum(e.at_bound * e.length for e in played) / sum(e.length for e in played),
             "logged_return_mean": float(last["return_mean"]), "episodes": episodes, "seed": seed}
