@@ -105,7 +105,7 @@ properties:
       buffer_size: {$ref: "#/definitions/posint"}
       ssf_eps: {$ref: "#/definitions/posnum"}
       action_noise: {type: number, minimum: 0, description: "std of Gaussian noise on the acting action (paper: none)"}
-      obs_norm: {enum: [none, expert], description: "none: raw observations; expert: standardise by the dataset's mean and std"}
+      obs_norm: {enum: [none, expert, expert_masked], description: "none: raw observations; expert: standardise by the dataset's mean and std; expert_masked: as expert, with the coordinates constant in the dataset set to 0 (dropped)"}
       reward_grad_penalty:
         type: number
         minimum: 0

@@ -148,6 +148,8 @@ def test_a_coordinate_constant_in_the_expert_data_is_centred_not_scaled():
     assert std[1] == std[2] == 1.0
     assert (np.array([3.0, 0.5, 2.0]) - mean)[1] / std[1] == 0.5
     assert np.array_equal(obs_stats("none", states)[1], np.ones(3))
+    mean, std = obs_stats("expert_masked", states)  # dropped: whatever the learner's contact, 0
+    assert np.array_equal((np.array([3.0, 0.5, 2.5]) - mean) / std, [0.0, 0.0, 0.0])
 
 
 def test_a_constant_coordinate_is_found_by_equality_not_by_its_float32_std():

@@ -78,14 +78,15 @@ def obs_stats(mode: str, expert_states: np.ndarray) -> tuple[np.ndarray, np.ndar
     std, except that a constant coordinate (``constant_coordinates``) is centred and not scaled (std 1;
     the mean of one that holds a single value is that value): Ant's contact forces that the expert never
     makes are exactly 0 in its data, and dividing the learner's by a floored std would feed the networks
-    values near 1e6. ``expert_states``: (n, obs_dim)."""
+    values near 1e6. ``expert_masked`` drops a constant coordinate instead (std inf: it reaches the
+    networks as 0 whatever the learner's value). ``expert_states``: (n, obs_dim)."""
     dim = expert_states.shape[1]
     if mode == "none":
         return np.zeros(dim), np.ones(dim)
     constant = constant_coordinates(expert_states)
     single_value = expert_states.max(0) == expert_states.min(0)
     mean = np.where(single_value, expert_states[0], expert_states.mean(0))
-    return mean, np.where(constant, 1.0, expert_states.std(0))
+    return mean, np.where(constant, np.inf if mode == "expert_masked" else 1.0, expert_states.std(0))
 
 
 def expert_pairs(dataset, subsample: int) -> tuple[np.ndarray, np.ndarray]:
