@@ -57,5 +57,6 @@ def main() -> None:
         print(f"  standardised, {name}: max |z| {z.max():.3g} (coordinate {worst}, expert std "
               f"{expert.std(0)[worst]:.3g}), 99th percentile of a state's max |z| {np.percentile(z.max(1), 99):.3g}")
 
+
 if __name__ == "__main__":
     main()

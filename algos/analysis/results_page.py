@@ -11,9 +11,9 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from algos.analysis.runs import method_label
+from algos.analysis.runs import load_runs, method_label
 from algos.core.config import load_preset, report_paths
-from algos.core.files import PARTIAL_LOG, run_dir
+from algos.core.files import PARTIAL_LOG
 
 GRIDS = ("six_tasks", "laptop", "dac")  # the presets whose grids are committed, most complete first
 NOTES = Path("results") / "notes"
@@ -78,22 +78,15 @@ def reach_table(inter: pd.DataFrame) -> list[str]:
 
 
 def training_cpu(preset: str) -> pd.DataFrame:
-    """One row per finished run of the preset's grid: its batch size, interactions and training CPU
-    seconds (the last ``cpu_time_s`` of its ``log.csv``: evaluation excluded; a batch member's is its
-    share of the batch's)."""
-    cfg, rows = load_preset(preset), []
-    for task in cfg["tasks"]:
-        for ds in cfg["ds"][task]:
-            for algo in cfg["algos"]:
-                for seed in cfg["seeds"]:
-                    run = run_dir(preset, task, ds, algo, seed)
-                    if not (run / "log.csv").is_file():
-                        continue
-                    last = pd.read_csv(run / "log.csv").iloc[-1]
-                    batch = yaml.safe_load((run / "config.yaml").read_text()).get("batch", {}).get("size", 1)
-                    rows.append({"task": task, "ds": ds, "method": method_label(algo), "batch": batch,
-                                 "interactions": int(last.interactions), "cpu_s": float(last.cpu_time_s)})
-    return pd.DataFrame(rows, columns=["task", "ds", "method", "batch", "interactions", "cpu_s"])
+    """One row per finished run of the preset's grid (``load_runs``): its batch size, interactions and
+    training CPU seconds (the last ``cpu_time_s`` of its ``log.csv``: evaluation excluded; a batch
+    member's is its share of the batch's)."""
+    last = load_runs(preset).groupby("run_dir", sort=False).tail(1)
+    batch = [yaml.safe_load((Path(run) / "config.yaml").read_text()).get("batch", {}).get("size", 1)
+             for run in last.run_dir]
+    return pd.DataFrame({"task": last.task, "ds": last.ds, "method": [method_label(a) for a in last.algo],
+                         "batch": batch, "interactions": last.interactions.astype(int),
+                         "cpu_s": last.cpu_time_s.astype(float)})
 
 
 def cpu_table(preset: str) -> list[str]:
