@@ -129,6 +129,7 @@ def test_training_clock_leaves_out_the_time_it_stands_still():
     assert clock.read() == (0.0, 0.0) and not clock.running
     clock.start()
     busy(0.05)
+    time.sleep(0.01)  # wall time without CPU time: busy alone leaves wall and CPU within the clocks' jitter
     clock.stop()
     busy(0.05)  # stopped
     cpu, wall = clock.read()
