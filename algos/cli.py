@@ -103,6 +103,17 @@ def cmd_evaluate_run(args) -> None:
           f"{result['at_bound']:.1%}")
 
 
+def cmd_probe_reward(args) -> None:
+    from algos.analysis.reward_probe import probe_run, render
+
+    _threads(args)
+    text = render(args.run, *probe_run(args.run, args.recent, args.seed))
+    print(text)
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(text + "\n")
+
+
 def cmd_export_minari(args) -> None:
     from algos.data.minari_io import export_minari
 
@@ -251,6 +262,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="first episode seed (default: the run's eval_seed, which reproduces its last row)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
     p.set_defaults(func=cmd_evaluate_run)
+
+    p = sub.add_parser("probe-reward", help="does an unfinished Ours-family run's reward net look at actions? "
+                                            "(its checkpoint.pt)")
+    p.add_argument("run", type=Path, help="run directory with a checkpoint.pt")
+    p.add_argument("--recent", type=int, default=20_000, help="the learner's latest buffered states scored (20,000)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random actions and the permutation (0)")
+    p.add_argument("--out", type=Path, default=None, help="also write the markdown to this file")
+    p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    p.set_defaults(func=cmd_probe_reward)
 
     p = sub.add_parser("report", help="figures and tables from the finished runs of a preset")
     p.add_argument("what", choices=["figure1", "figure2", "tables", "paper_tables", "readme", "study", "comparison",

@@ -111,6 +111,7 @@ class ObsNormalizer(nn.Module):
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         return (obs - self.mean) / self.std
 
+
 def save_deterministic_policy(path: Path, acting: nn.Sequential, hidden: Sequence[int],
                               leaky_slope: float) -> None:
     """Write ``policy.pt`` for an ``ObsNormalizer`` + ``DeterministicPolicy`` pair (DPIG and BC)."""
