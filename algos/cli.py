@@ -108,10 +108,10 @@ def cmd_probe_reward(args) -> None:
 
     _threads(args)
     text = render(args.run, *probe_run(args.run, args.recent, args.seed))
-    print(text)
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(text + "\n")
+    print(text)
 
 
 def cmd_export_minari(args) -> None:
