@@ -97,7 +97,8 @@ def curve_figure(preset: str, out_stem: Path, algos: list[str], tasks: list[str]
     runs = load_runs(preset, algos, tasks)
     tasks = [t for t in (tasks or cfg["tasks"]) if t in set(runs.task)]
     ncols = max(len(cfg["ds"][t]) for t in tasks)
-    fig, axes = plt.subplots(len(tasks), ncols, figsize=(3.6 * ncols, 2.8 * len(tasks)), squeeze=False)
+    # each panel's legend stands to its right, off the curves
+    fig, axes = plt.subplots(len(tasks), ncols, figsize=(5.4 * ncols, 2.8 * len(tasks)), squeeze=False)
     offline_only, spans = [], []
     for r, task in enumerate(tasks):
         for c in range(ncols):
@@ -113,7 +114,7 @@ def curve_figure(preset: str, out_stem: Path, algos: list[str], tasks: list[str]
             ax.set_title(f"{get_task(task).env_id}, ds = {ds}", fontsize=9)
             ax.set_xlabel("interactions")
             ax.set_ylabel("PRR")
-            ax.legend(fontsize=6)
+            ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
             print(f"[report] {out_stem.name}: {get_task(task).env_id}, ds = {ds}: "
                   + ", ".join(ax.get_legend_handles_labels()[1]))
     for ax in offline_only:  # the other panels' interactions, and a word on why there is no curve
