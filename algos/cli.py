@@ -104,7 +104,7 @@ def cmd_evaluate_run(args) -> None:
 
 
 def cmd_probe_reward(args) -> None:
-    from algos.analysis.reward_probe import probe_run, render
+    from algos.methods.dpig.reward_probe import probe_run, render
 
     _threads(args)
     text = render(args.run, *probe_run(args.run, args.recent, args.seed))

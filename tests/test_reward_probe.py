@@ -5,7 +5,7 @@ import pytest
 import torch
 from torch import nn
 
-from algos.analysis.reward_probe import LEARNER_ROW, PROBES, probe_actions, probe_run, render
+from algos.methods.dpig.reward_probe import LEARNER_ROW, PROBES, probe_actions, probe_run, render
 from algos.harness.networks import mlp
 from tests.test_dpig import _killed_at_update, _run
 

@@ -26,6 +26,7 @@ from torch import nn
 
 from algos.core.tasks import get_task
 from algos.harness.networks import DeterministicPolicy, ObsNormalizer, mlp
+from algos.harness.run import run_dataset
 
 PROBES = ("expert's action", "policy's action", "centre of the action box", "uniform random action",
           "another expert state's action")
@@ -107,8 +108,6 @@ def probe_run(run_dir: Path, recent: int = 20_000, seed: int = 0) -> tuple[Snaps
     """The run's ``Snapshot``; ``probe_actions`` on the run's expert data, and the ``LEARNER_ROW`` on
     its ``recent`` latest buffered states (the buffer's newest rows; it is not yet full in any preset's
     run)."""
-    from algos.harness.run import run_dataset
-
     snap = load_snapshot(run_dir)
     cfg, policy, reward_net = snap.cfg, snap.policy, snap.reward_net
     spec = get_task(cfg["task"])
