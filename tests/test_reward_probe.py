@@ -5,8 +5,8 @@ import pytest
 import torch
 from torch import nn
 
-from algos.methods.dpig.reward_probe import LEARNER_ROW, PROBES, probe_actions, probe_run, render
 from algos.harness.networks import mlp
+from algos.methods.dpig.reward_probe import LEARNER_ROW, PROBES, probe_actions, probe_run, render
 from tests.test_dpig import _killed_at_update, _run
 
 LOW, HIGH = np.full(2, -1.0), np.full(2, 1.0)

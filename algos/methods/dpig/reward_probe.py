@@ -56,12 +56,10 @@ def probe_actions(reward_net: nn.Module, policy: nn.Module, states: torch.Tensor
     candidates = (actions, policy(states), ((low_t + high_t) / 2).expand_as(actions),
                   low_t + (high_t - low_t) * torch.rand(actions.shape, generator=gen),
                   actions[torch.randperm(len(actions), generator=gen)])
-    expert_logit = reward_net(torch.cat([states, actions], 1)).squeeze(-1)
-    rows = []
-    for name, a in zip(PROBES, candidates, strict=True):
-        logit = reward_net(torch.cat([states, a], 1)).squeeze(-1)
-        rows.append(ProbeRow(name, *_logit_stats(logit), (expert_logit > logit).float().mean().item(), (a - actions).abs().mean().item()))
-    return rows
+    logits = [reward_net(torch.cat([states, a], 1)).squeeze(-1) for a in candidates]  # the expert's first
+    return [ProbeRow(name, *_logit_stats(logit), (logits[0] > logit).float().mean().item(),
+                     (a - actions).abs().mean().item())
+            for name, a, logit in zip(PROBES, candidates, logits, strict=True)]
 
 
 def _logit_stats(logit: torch.Tensor) -> tuple[float, float, float]:
@@ -127,7 +125,8 @@ def render(run_dir: Path, snap: Snapshot, rows: list[ProbeRow]) -> str:
     lines = [f"Reward-net probe of `{run_dir}` ({cfg['algo']}, {cfg['task']}, ds {cfg['ds']}, seed {cfg['seed']}): "
              f"its checkpoint at {row['interactions']:,} interactions (that row of its log: PRR {row['prr']:.3f}), "
              f"on its {len(snap.learner_states):,} buffered learner states and its expert data "
-             f"(`python -m algos probe-reward {run_dir}`).", "", "| at | R's mean logit | states with R > 0.5 | mean 1 - R | states where R prefers the expert's "
+             f"(`python -m algos probe-reward {run_dir}`).", "",
+             "| at | R's mean logit | states with R > 0.5 | mean 1 - R | states where R prefers the expert's "
              "action | mean abs(a - expert's a) |", "|---|---|---|---|---|---|"]
     for r in rows:
         cells = [f"{v:.3f}" if np.isfinite(v) else "-" for v in r[4:]]
