@@ -61,14 +61,13 @@ dpig:
   policy_avg_decay: 0.9999
 threads: 1
 batch:
-  size: 9
+  size: 8
   members:
   - ours seed0
   - ours seed1
   - ours seed2
   - ours_nossf seed0
   - ours_nossf seed1
-  - ours_nossf seed2
   - ours_int seed0
   - ours_int seed1
   - ours_int seed2
