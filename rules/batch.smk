@@ -9,8 +9,7 @@ for job in BATCH_JOBS:
             job.name
         input:
             perf=f"{EXPERTS}/{job.task}/performance.json",
-            # a regenerated dataset has the same bytes, so its new file time is no reason to rerun
-            demos=ancient(job.demos),
+            demos=dataset_input(job.demos, job.outputs),
         output:
             [ensure(path, non_empty=True) for path in job.outputs],
         params:

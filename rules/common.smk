@@ -106,6 +106,15 @@ def grid(algos, tasks=None):
             for a in algos for s in P["seeds"] if a != "mgail" or t == "hopper"]
 
 
+def dataset_input(dataset, runs):
+    """``dataset`` as a training job's input while any of its ``runs`` has no log.csv, else nothing.
+    Snakemake reruns a job whose input another job writes (ancient() or not), and datasets are not
+    committed: on a fresh clone, sampling the dataset for one missing run would otherwise retrain every
+    finished run that reads it, and a dataset sampled again would do the same in any checkout. A
+    finished run forced to rerun (--forcerun) reads the dataset that is there."""
+    return dataset if any(not os.path.isfile(r) for r in runs) else []
+
+
 def unfinished_marker(name, runs):
     """A marker output (not committed) while any of ``runs`` has no log.csv. Snakemake does not train a
     missing run behind a report that exists, and a preset's reports are committed while its grid is

@@ -6,8 +6,8 @@
 rule run:
     input:
         perf=f"{EXPERTS}/{{task}}/performance.json",
-        # a regenerated dataset has the same bytes, so its new file time is no reason to rerun
-        demos=lambda w: ancient(f"{EXPERTS}/{w.task}/{demos_file(w.algo)}"),
+        demos=lambda w: dataset_input(f"{EXPERTS}/{w.task}/{demos_file(w.algo)}",
+                                      [run_path(w.task, w.ds, w.algo, w.seed)]),
     output:
         ensure(f"{RESULTS}/{{task}}/ds{{ds}}/{{algo}}/seed{{seed}}/log.csv", non_empty=True),
     wildcard_constraints:

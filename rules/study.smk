@@ -13,7 +13,8 @@ STUDY_SINGLE_ALGOS = [a for a in P["algos"] if not STUDY_BATCHES or a not in BAT
 rule study_run:
     input:
         perf=f"{EXPERTS}/{{task}}/performance.json",
-        demos=lambda w: ancient(study_plan.demos_path(P, w.task, w.variant)),
+        demos=lambda w: dataset_input(study_plan.demos_path(P, w.task, w.variant),
+                                      [f"{RESULTS}/{w.task}/ds{w.ds}/{w.algo}-{w.variant}/seed{w.seed}/log.csv"]),
     output:
         ensure(f"{RESULTS}/{{task}}/ds{{ds}}/{{algo}}-{{variant}}/seed{{seed}}/log.csv", non_empty=True),
     wildcard_constraints:

@@ -22,6 +22,13 @@ def _snakemake(cwd: Path, *args: str) -> subprocess.CompletedProcess:
     return subprocess.run([*SNAKEMAKE, *args], cwd=cwd, capture_output=True, text=True, timeout=900)
 
 
+def _job_counts(dry_run: str) -> dict[str, int]:
+    """The jobs of a dry run, by rule, from the "Job stats" table Snakemake prints first."""
+    table = dry_run.split("Job stats:", 1)[1].split("\n\n", 1)[0].splitlines()[3:]  # after the header
+    counts = dict(line.split() for line in table if line.strip())
+    return {rule: int(n) for rule, n in counts.items() if rule != "total"}
+
+
 def _merge(into, extra):
     """Merge ``extra`` into ``into`` as docs/adding-a-method.md says: new keys are added, lists get the
     new items, and nested sections are merged in turn."""
@@ -202,7 +209,8 @@ def test_a_fresh_clone_keeps_the_committed_files_byte_for_byte(tmp_path):
     assert again.returncode == 0 and "figure1" in again.stdout + again.stderr, again.stderr[-3000:]
     assert status() == "", "rendering the committed runs again changed these files"
     # a run missing behind committed reports (a grid still being trained) is trained again by the
-    # report's target, not taken for done because the figure exists
+    # report's target, not taken for done because the figure exists; the dataset it needs is sampled
+    # (a clone has none), and the finished runs that read that dataset are not trained again
     preset = load_preset(default_preset())
     task = preset["tasks"][0]
     run = f"results/{preset['name']}/{task}/ds{preset['ds'][task][0]}/bc/seed{preset['seeds'][0]}/log.csv"
@@ -210,6 +218,7 @@ def test_a_fresh_clone_keeps_the_committed_files_byte_for_byte(tmp_path):
     missing = _snakemake(clone, "-n", "figure1")
     assert missing.returncode == 0 and "Nothing to be done" not in missing.stdout + missing.stderr
     assert run in missing.stdout + missing.stderr
+    assert _job_counts(missing.stdout + missing.stderr) == {"demos": 1, "run": 1, "figure1": 1}
 
 
 def test_what_the_workflow_imports_does_not_load_torch():
