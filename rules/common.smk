@@ -107,12 +107,15 @@ def grid(algos, tasks=None):
 
 
 def dataset_input(dataset, runs):
-    """``dataset`` as a training job's input while any of its ``runs`` has no log.csv, else nothing.
-    Snakemake reruns a job whose input another job writes (ancient() or not), and datasets are not
-    committed: on a fresh clone, sampling the dataset for one missing run would otherwise retrain every
-    finished run that reads it, and a dataset sampled again would do the same in any checkout. A
-    finished run forced to rerun (--forcerun) reads the dataset that is there."""
-    return dataset if any(not os.path.isfile(r) for r in runs) else []
+    """``dataset`` as a training job's input where it exists or one of the job's ``runs`` has no
+    log.csv; else nothing. Datasets are not committed, and Snakemake reruns a job whose input another
+    job writes (ancient() or not): on a fresh clone, sampling a dataset for one missing run would
+    otherwise retrain every finished run that reads it. Where the dataset exists it stays an input, so
+    that a job run here keeps the set of inputs it recorded. ancient(): a dataset sampled again has
+    the same bytes, so its newer file time is no reason to retrain."""
+    if os.path.isfile(dataset) or any(not os.path.isfile(r) for r in runs):
+        return ancient(dataset)
+    return []
 
 
 def unfinished_marker(name, runs):
