@@ -13,7 +13,7 @@ deviations:
   - "Ours stops at max_interactions (Reacher 20k, HalfCheetah 200k, the others 300k) instead of M = 2000 episodes (Humanoid 10000)"
   - "GAIL: 5,000 pairs per TRPO iteration (not 50,000), 200 iterations (1M pairs), critic 5 epochs of batch 1000"
   - "MGAIL: 25 iterations of 2,000 real steps (50k interactions)"
-  - "DAC is not in the paper: Discriminator-Actor-Critic (Kostrikov et al. 2019) on SB3's TD3 (docs/dac.md), 500k interactions (Reacher 100k); raw observations as DAC's code, except on Humanoid, standardised by the expert data (obs_norm: expert): on Humanoid-v5's raw observations TD3's actor saturated (docs/dac.md)"
+  - "DAC is not in the paper: Discriminator-Actor-Critic (Kostrikov et al. 2019) on SB3's TD3 (docs/dac.md), 500k interactions (Reacher 100k)"
 experts_root: experts
 tasks: [reacher, halfcheetah, hopper, walker2d, ant, humanoid]
 ds:  # the paper's ds = 4 column; ds 25 (Humanoid 240) later
@@ -140,7 +140,3 @@ dac:
     reacher: {max_interactions: 100000, expert_subsample: 1}  # Reacher: 50 // 50 = 1, not subsampled; as the dac preset
     halfcheetah: {learning_starts: 10000}  # [code] 10k random actions for HalfCheetah and Ant
     ant: {learning_starts: 10000}
-    # Humanoid-v5's raw observations (unclipped contact forces; a coordinate of up to 2,554 in the latest
-    # states) saturated TD3's actor: every action coordinate within 0.01 of a bound at 60k interactions,
-    # the same evaluation return from 15k to 70k (results/notes/humanoid/ds80/dac_raw_obs/seed2, docs/dac.md)
-    humanoid: {obs_norm: expert}
