@@ -1,5 +1,8 @@
 """DAC: the reward the critic trains on, the gradient penalty, absorbing states, determinism and resume."""
 
+import importlib.util
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -12,7 +15,10 @@ from algos.data.datasets import Dataset, Trajectory
 from algos.harness.context import TIMING_COLUMNS
 from algos.harness.run import evaluate_run, run
 from algos.methods.dac import (DACTD3, Discriminator, DiscriminatorReplayBuffer, DiscriminatorTrainer, absorbing_state,
-                       configure, discriminator_loss, expert_data, gradient_penalty, make_generator, make_venv)
+                               checkpoint_state, configure, discriminator_loss, expert_data, gradient_penalty,
+                               make_generator, make_venv)
+
+TOOLS = Path(__file__).resolve().parents[1] / "tools"
 
 
 def _smoke_model(task: str, learning_starts: int) -> DACTD3:
@@ -208,3 +214,21 @@ def test_a_preset_listing_dac_needs_its_section():
     preset = {k: v for k, v in load_preset("dac").items() if k != "dac"}
     with pytest.raises(ConfigError, match="dac: missing"):
         validate_preset(preset, "test")
+
+
+def test_the_saturation_probe_reads_the_checkpoints_actor_and_leaves_absorbing_states_out():
+    """tools/dac_actor_saturation.py: its actor outputs from a checkpoint's bytes are SB3's actor's
+    before the tanh, on the buffer's states of the task (absorbing ones dropped)."""
+    spec = importlib.util.spec_from_file_location("dac_actor_saturation", TOOLS / "dac_actor_saturation.py")
+    probe = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(probe)
+    model = _smoke_model("hopper", learning_starts=50)
+    model.learn(300)  # Hopper falls under random actions: the buffer holds absorbing states
+    state = checkpoint_state(model, model.discriminator_trainer)
+    buffer = model.replay_buffer.observations[:model.replay_buffer.pos, 0]
+    assert (buffer[:, -1] == 1).any()
+    obs = probe.latest_states(state, recent=10_000)
+    np.testing.assert_array_equal(obs, buffer[buffer[:, -1] == 0])
+    with torch.no_grad():
+        expected = model.policy.actor.mu[:-1](torch.as_tensor(obs))  # mu ends with its tanh
+    torch.testing.assert_close(probe.actor_outputs(state, obs), expected)
