@@ -328,7 +328,8 @@ def verdict_table(preset: dict, findings: dict[str, list[Finding]]) -> list[str]
         return []
     keys = list(findings)
     lines = ["Per cell (the details and the numbers follow, claim by claim):", "",
-             "| task | ds | Ours' budget in interactions (paper's: M full-length episodes) | " + " | ".join(keys) + " |",
+             "| task | ds | Ours' budget in interactions (paper's: M full-length episodes) | "
+             + " | ".join(keys) + " |",
              "|" + "---|" * (3 + len(keys))]
     for task, ds in cells:
         budget, paper = ours_budget(preset, task)
