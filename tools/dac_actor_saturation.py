@@ -10,11 +10,12 @@ from __future__ import annotations
 import argparse
 import io
 import pickle
-import zipfile
 from pathlib import Path
 
 import numpy as np
 import torch
+
+from algos.methods.dac import DACTD3
 
 
 def latest_states(state: dict, recent: int) -> np.ndarray:
@@ -27,16 +28,11 @@ def latest_states(state: dict, recent: int) -> np.ndarray:
 
 
 def actor_outputs(state: dict, obs: np.ndarray) -> torch.Tensor:
-    """The TD3 actor's pre-tanh outputs (n, act_dim) at ``obs``, from the weights in SB3's saved zip."""
-    weights = torch.load(io.BytesIO(zipfile.ZipFile(io.BytesIO(state["model"])).read("policy.pth")),
-                         map_location="cpu")
-    layers = sorted({int(k.split(".")[2]) for k in weights if k.startswith("actor.mu.")})
-    x = torch.as_tensor(obs, dtype=torch.float32)
-    for i in layers:
-        x = x @ weights[f"actor.mu.{i}.weight"].T + weights[f"actor.mu.{i}.bias"]
-        if i != layers[-1]:
-            x = torch.relu(x)
-    return x
+    """The TD3 actor's pre-tanh outputs (n, act_dim) at ``obs``: SB3's saved model loaded, its actor's
+    ``mu`` without the tanh it ends with."""
+    model = DACTD3.load(io.BytesIO(state["model"]), device="cpu")
+    with torch.no_grad():
+        return model.policy.actor.mu[:-1](torch.as_tensor(obs, dtype=torch.float32))
 
 
 def main() -> None:
