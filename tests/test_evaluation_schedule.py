@@ -4,7 +4,6 @@ of one seed, one evaluated twice as often as the other, log the same returns whe
 and save the same final policy. Runs of presets that differ only in their evaluation schedule (``dac``
 every 10k, ``six_tasks`` every 5k) are then the same runs, compared point for point."""
 
-import numpy as np
 import pandas as pd
 import pytest
 import torch
@@ -22,24 +21,6 @@ RUNS = {
 }
 
 
-def _assert_same(a, b, where="policy.pt"):
-    """Nested dicts, lists, arrays and tensors of two saved policies are equal, bit for bit."""
-    if isinstance(a, torch.Tensor):
-        assert torch.equal(a, b), where
-    elif isinstance(a, np.ndarray):
-        assert np.array_equal(a, b), where
-    elif isinstance(a, dict):
-        assert a.keys() == b.keys(), where
-        for key in a:
-            _assert_same(a[key], b[key], f"{where}[{key!r}]")
-    elif isinstance(a, (list, tuple)):
-        assert len(a) == len(b), where
-        for i, (x, y) in enumerate(zip(a, b)):
-            _assert_same(x, y, f"{where}[{i}]")
-    else:
-        assert a == b, where
-
-
 @pytest.mark.parametrize("algo", list(RUNS))
 def test_evaluating_twice_as_often_changes_no_shared_evaluation_and_not_the_policy(algo, experts_root, tmp_path):
     task, ds, shared, (often, seldom) = RUNS[algo]
@@ -51,4 +32,5 @@ def test_evaluating_twice_as_often_changes_no_shared_evaluation_and_not_the_poli
     shared = logs[0][logs[0][step].isin(logs[1][step])]  # BC's last row repeats its last epoch: the kept policy
     assert shared[step].tolist() == logs[1][step].tolist()  # every evaluation of the seldom one, in order
     assert shared["return_mean"].tolist() == logs[1]["return_mean"].tolist()
-    _assert_same(*(torch.load(d / "policy.pt", weights_only=False) for d in dirs))
+    policies = [torch.load(d / "policy.pt", weights_only=False) for d in dirs]
+    torch.testing.assert_close(*policies, rtol=0, atol=0)  # nested dicts, lists, arrays, tensors: bit for bit
