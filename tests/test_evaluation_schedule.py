@@ -29,8 +29,8 @@ def test_evaluating_twice_as_often_changes_no_shared_evaluation_and_not_the_poli
     logs = [pd.read_csv(d / "log.csv") for d in dirs]
     step = "epoch" if algo == "bc" else "interactions"
     assert len(logs[0]) > len(logs[1]) >= 3  # the often-evaluated run has evaluations the other lacks
-    shared = logs[0][logs[0][step].isin(logs[1][step])]  # BC's last row repeats its last epoch: the kept policy
-    assert shared[step].tolist() == logs[1][step].tolist()  # every evaluation of the seldom one, in order
-    assert shared["return_mean"].tolist() == logs[1]["return_mean"].tolist()
+    at_shared = logs[0][logs[0][step].isin(logs[1][step])]  # BC's last row repeats its last epoch: the kept policy
+    assert at_shared[step].tolist() == logs[1][step].tolist()  # every evaluation of the seldom one, in order
+    assert at_shared["return_mean"].tolist() == logs[1]["return_mean"].tolist()
     policies = [torch.load(d / "policy.pt", weights_only=False) for d in dirs]
     torch.testing.assert_close(*policies, rtol=0, atol=0)  # nested dicts, lists, arrays, tensors: bit for bit
