@@ -72,7 +72,7 @@ class RunLog:
 
     ``progress.csv`` mirrors the rows while a run goes on; ``log.csv`` is written once, atomically, at
     the end, so a half-finished run never passes for a finished one. It supersedes the
-    ``partial_log.csv`` that an earlier stop may have left (``algos.core.files.PARTIAL_LOG``).
+    ``partial_log.csv`` committed for the run while it was unfinished (``algos.core.files.PARTIAL_LOG``).
     """
 
     def __init__(self, run_dir: Path, extra_columns: Sequence[str], rows: list[dict] | None = None):
