@@ -259,7 +259,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("run", type=Path, help="run directory (results/<preset>/<task>/ds<N>/<algo>/seed<K>)")
     p.add_argument("--episodes", type=int, default=None, help="episodes (default: the run's eval_episodes)")
     p.add_argument("--seed", type=int, default=None,
-                   help="first episode seed (default: the run's eval_seed, which reproduces its last row)")
+                   help="first episode seed (default: the run's eval_seed, which reproduces its last row on "
+                        "the kind of CPU that trained it)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
     p.set_defaults(func=cmd_evaluate_run)
 

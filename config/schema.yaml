@@ -41,6 +41,21 @@ properties:
     type: array
     minItems: 1
     items: {enum: [ours, ours_nossf, ours_int, bc, bc_stochastic, gail, mgail, dac]}
+  stopped:
+    description: >-
+      cells of the grid whose runs were stopped before their budget, and why: their evaluations so far
+      are committed as partial_log.csv, the workflow does not train them, and the reports list them
+      with the reason (the tables and claims use finished runs only)
+    type: array
+    items:
+      type: object
+      additionalProperties: false
+      required: [task, ds, algo, why]
+      properties:
+        task: {enum: [reacher, halfcheetah, hopper, walker2d, ant, humanoid]}
+        ds: {$ref: "#/definitions/posint"}
+        algo: {enum: [ours, ours_nossf, ours_int, bc, bc_stochastic, gail, mgail, dac]}
+        why: {type: string}
   compare_with:
     description: >-
       another preset's runs of the same experts and datasets drawn and tabulated beside this preset's

@@ -4,7 +4,7 @@ import subprocess
 import time
 from typing import NamedTuple
 
-from algos.core.config import load_preset, report_paths
+from algos.core.config import load_preset, report_paths, stopped_cells
 from algos.core.files import CLAIM_SOURCES, dataset_file
 from algos.core.registry import METHODS
 from algos.core.tasks import get_task
@@ -76,13 +76,14 @@ def run_path(task, ds, algo, seed):
 # `batch: cell`: one job per (task, ds) trains the cell's Ours-family runs together (rules/runs.smk).
 BATCH_ALGOS = [a for a in P["algos"] if METHODS[a].batched] if P.get("batch") == "cell" else []
 SINGLE_ALGOS = [a for a in P["algos"] if a not in BATCH_ALGOS]
+STOPPED = stopped_cells(P)  # (task, ds, algo) of cells stopped before their budget: not trained here
 
 
 def cell_batch(task, ds):
     """(algo, seed) of the Ours-family runs the cell's batch job trains: those whose log.csv is
     missing, or all of them when none is, so that the job never names (and Snakemake never deletes
     before it runs) a finished run while it trains the others."""
-    members = [(a, s) for a in BATCH_ALGOS for s in P["seeds"]]
+    members = [(a, s) for a in BATCH_ALGOS if (task, ds, a) not in STOPPED for s in P["seeds"]]
     return [(a, s) for a, s in members if not os.path.isfile(run_path(task, ds, a, s))] or members
 
 
@@ -100,10 +101,10 @@ BATCH_JOBS: list[BatchJob] = []  # filled by rules/runs.smk and rules/study.smk
 
 
 def grid(algos, tasks=None):
-    """log.csv of every (task, ds, algo, seed) of the preset, for the given methods; MGAIL runs on
-    Hopper only, as in the paper (Figure 2)."""
+    """log.csv of every (task, ds, algo, seed) of the preset, for the given methods, but the stopped
+    cells'; MGAIL runs on Hopper only, as in the paper (Figure 2)."""
     return [run_path(t, ds, a, s) for t in (tasks or P["tasks"]) for ds in P["ds"][t]
-            for a in algos for s in P["seeds"] if a != "mgail" or t == "hopper"]
+            for a in algos for s in P["seeds"] if (a != "mgail" or t == "hopper") and (t, ds, a) not in STOPPED]
 
 
 def dataset_input(dataset, runs):

@@ -34,6 +34,8 @@ rule run:
 for task in P["tasks"] if BATCH_ALGOS else []:
     for ds in P["ds"][task]:
         members = cell_batch(task, ds)
+        if not members:  # each of its Ours-family methods stopped
+            continue
         algos = ",".join(dict.fromkeys(a for a, _ in members))
         seeds = ",".join(str(s) for s in dict.fromkeys(s for _, s in members))
         BATCH_JOBS.append(BatchJob(

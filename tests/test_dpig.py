@@ -1,6 +1,8 @@
 """The DPIG trainer: Eq. (9)-(11), the variants, the run directory, determinism, resume and faults."""
 
 import copy
+import hashlib
+import shutil
 import time
 from pathlib import Path
 
@@ -14,6 +16,7 @@ import yaml
 from algos.core.config import run_config
 from algos.core.errors import ConfigError
 from algos.core.errors import TrainingDiverged
+from algos.data.datasets import sample_dataset
 from algos.harness.context import TIMING_COLUMNS
 from algos.harness.networks import mlp
 from algos.harness.run import run, run_batch
@@ -318,6 +321,26 @@ def test_missing_inputs_and_changed_config_are_clear_errors(experts_root, tmp_pa
     (tmp_path / "y" / "log.csv").unlink()
     with pytest.raises(ConfigError, match="differing keys: \\['dpig'\\]"):
         _run(experts_root, tmp_path, "y", extra=["dpig.lr=0.5"])
+
+
+def test_a_resume_on_another_dataset_is_refused(experts_root, tmp_path):
+    """A run records its dataset's sha256; resumed after the dataset was sampled again with other bytes
+    (as on another kind of CPU) it stops with an error naming the recorded hash; a config.yaml written
+    before the hash was recorded resumes."""
+    root = tmp_path / "experts"
+    shutil.copytree(experts_root / "reacher", root / "reacher")
+    demos, short = root / "reacher" / "demos.npz", ["dpig.max_interactions=100"]
+    out = _run(root, tmp_path, "r", extra=short)
+    cfg = yaml.safe_load((out / "config.yaml").read_text())
+    assert cfg["demos_sha256"] == hashlib.sha256(demos.read_bytes()).hexdigest()
+    (out / "log.csv").unlink()
+    sample_dataset("reacher", root / "reacher", demos, 25, seed=301)
+    with pytest.raises(ConfigError, match=f"started on another dataset \\(demos_sha256 {cfg['demos_sha256']}\\)"):
+        _run(root, tmp_path, "r", extra=short)
+    del cfg["demos_sha256"]
+    (out / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
+    _run(root, tmp_path, "r", extra=short)
+    assert (out / "log.csv").is_file()
 
 
 def test_run_config_records_the_variant(experts_root):
@@ -685,9 +708,14 @@ def test_bfloat16_where_it_cannot_run_is_refused(algo, overrides, message, exper
     assert algos.harness.precision.bfloat16_missing("cpu", cpuinfo="flags : fpu avx512f amx_bf16") is None
 
 
-def test_a_bfloat16_run_records_its_precision_and_its_policy_evaluates_as_it_trained(experts_root, tmp_path):
+def test_a_bfloat16_run_records_its_precision_and_its_policy_evaluates_as_it_trained(experts_root, tmp_path,
+                                                                                      monkeypatch):
+    """On a CPU without native bfloat16 products (refused there for speed alone) torch emulates them,
+    so that the test runs on every CPU."""
+    import algos.harness.run
     from algos.harness.run import evaluate_run
 
+    monkeypatch.setattr(algos.harness.run, "bfloat16_missing", lambda device: None)
     out = _run(experts_root, tmp_path, "bf16", extra=["common.precision=bfloat16"])
     assert yaml.safe_load((out / "config.yaml").read_text())["precision"] == "bfloat16"
     replay = evaluate_run(out)  # policy.pt, acting with bfloat16 products as the training's evaluations did

@@ -7,6 +7,7 @@ import pandas as pd
 
 from algos.analysis.figures import curve_figure
 from algos.analysis.reports import table1_markdown
+from algos.core.config import load_preset, stopped_cells
 
 
 def test_table1_markdown_rounds_and_names_each_cells_criterion():
@@ -124,10 +125,16 @@ def test_run_status_lists_finished_partial_and_missing_runs(tmp_path, monkeypatc
     _log_run(tmp_path, "reacher", "ours", 1, [0.0, 0.5, 0.7], name="partial_log.csv")
     status = run_status("six_tasks").set_index(["task", "method"])
     assert status.loc[("reacher", "Ours")].to_dict() == {"ds": 4, "finished": 1, "partial": "seed 1 to 10,000",
-                                                         "to run": "seed 2"}
+                                                         "to run": "seed 2", "stopped": "-"}
     assert "MGAIL" not in status.loc["reacher"].index and "MGAIL" in status.loc["hopper"].index
     assert status.loc[("humanoid", "BC (stochastic demos)"), "to run"] == "seed 0, seed 1, seed 2"
-    assert run_status_markdown("six_tasks").startswith("1 runs are finished")
+    why = stopped_cells(load_preset("six_tasks"))[("humanoid", 80, "dac")]
+    assert status.loc[("humanoid", "DAC (beyond the paper)"), "stopped"] == why
+    text = run_status_markdown("six_tasks")
+    assert text.startswith("1 runs are finished")
+    todo, stopped = text.split("Stopped before their budget")
+    assert "| reacher | 4 | Ours | 1 | seed 1 to 10,000 | seed 2 |" in todo and "| humanoid | 80 | DAC" not in todo
+    assert stopped.count("| humanoid |") == 1 and why in stopped and "| reacher |" not in stopped
 
 
 def test_the_committed_results_page_is_what_the_committed_reports_render():

@@ -32,9 +32,11 @@ COMMITTED = ["results/laptop/reacher/ds4/ours/seed0", "results/laptop/reacher/ds
 @pytest.mark.parametrize("run_dir", COMMITTED)
 def test_a_committed_runs_policy_reproduces_its_last_logged_return(run_dir):
     """The committed runs stay valid as the code moves: each method's saved policy, loaded by today's
-    code from its config.yaml and policy.pt, scores exactly the last row of its log.csv."""
+    code from its config.yaml and policy.pt, scores the last row of its log.csv: exactly on the kind of
+    CPU that trained it, to float rounding on another (Reacher's and this Hopper run's short episodes
+    keep that within 1e-6 of the return; docs/reference.md)."""
     result = evaluate_run(run_dir)
-    assert result["return_mean"] == result["logged_return_mean"]
+    assert result["return_mean"] == pytest.approx(result["logged_return_mean"], rel=1e-6)
 
 
 def test_an_episode_knows_whether_the_task_or_the_time_limit_ended_it():

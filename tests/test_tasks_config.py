@@ -105,3 +105,18 @@ def test_a_method_that_reads_one_dataset_gets_it_whatever_the_preset():
     cfg = run_config("six_tasks", "bc_stochastic", "hopper", 4, 0)
     assert cfg["demos"] == "stochastic" and cfg["bc"] == run_config("six_tasks", "bc", "hopper", 4, 0)["bc"]
     assert run_config("six_tasks", "bc", "hopper", 4, 0)["demos"] == "deterministic"
+
+
+def test_a_stopped_cell_must_be_a_cell_of_the_grid():
+    from algos.core.config import stopped_cells, validate_preset
+
+    preset = load_preset("six_tasks")
+    assert set(stopped_cells(preset)) == {("humanoid", 80, "dac")}
+    no_mgail = {**preset, "algos": [a for a in preset["algos"] if a != "mgail"]}
+    for base, cell, message in ((preset, {"ds": 240}, "dac on humanoid ds 240"),
+                                (no_mgail, {"task": "hopper", "ds": 4, "algo": "mgail"}, "mgail on hopper ds 4")):
+        bad = {**base, "stopped": [{**preset["stopped"][0], **cell}]}
+        with pytest.raises(ConfigError, match=f"x.yaml: stopped.0: {message} is not a cell of the preset's grid"):
+            validate_preset(bad, "x.yaml")
+    with pytest.raises(ConfigError, match="stopped.0: 'why' is a required property"):
+        validate_preset({**preset, "stopped": [{"task": "humanoid", "ds": 80, "algo": "dac"}]}, "x.yaml")

@@ -122,10 +122,11 @@ def test_a_method_added_as_documented_reaches_figure1(smoke_dag):
 
 @pytest.mark.parametrize("preset, runs, batches", [("laptop", 2 * 2 * 2 * 3 + 2 * 3, 2 * 2),
                                                    ("paper", (5 * 4 + 3) * 2 * 3 + 4 * 3, 5 * 4 + 3),
-                                                   ("dac", 2 * 2 * 3, 0)])
+                                                   ("dac", 2 * 2 * 3, 0),
+                                                   ("six_tasks", 6 * 3 * 3 + 5 * 3 + 3, 6)])
 def test_dry_run_lists_the_grid(preset, runs, batches):
-    """One job per BC, GAIL and MGAIL run and, with `batch: cell`, one per (task, ds) for the cell's
-    Ours-family runs."""
+    """One job per BC, GAIL, DAC and MGAIL run and, with `batch: cell`, one per (task, ds) for the cell's
+    Ours-family runs; none for a cell the preset stopped (six_tasks: DAC on Humanoid)."""
     result = _snakemake(REPO, "-n", "--forceall", "all", "--config", f"preset={preset}")
     assert result.returncode == 0, result.stderr[-3000:]
     counts = {}

@@ -18,7 +18,7 @@ from algos.analysis.claims import claims_markdown
 from algos.analysis.figures import curve_panel, finish_figure, preset_caption
 from algos.analysis.metrics import PAPER_TABLE1, cpu_time_kind, interactions_to, mean_time_to_expert, median_ci
 from algos.analysis.runs import AVERAGED, load_runs, method_label, with_averaged
-from algos.core.config import BEYOND_PAPER, load_preset
+from algos.core.config import BEYOND_PAPER, load_preset, stopped_cells
 from algos.core.files import PARTIAL_LOG, atomic_write_text, run_dir
 from algos.core.performance import read_performance
 from algos.core.tasks import get_task
@@ -294,9 +294,10 @@ def write_tables(preset: str, out_dir: Path) -> dict[str, pd.DataFrame]:
 def run_status(preset: str) -> pd.DataFrame:
     """Every (task, ds, method) of the preset's grid (MGAIL on Hopper only) and how far its seeds
     are: finished (``log.csv``), partial (``partial_log.csv``: an unfinished run's evaluations, with
-    the interactions it reached) and still to run."""
+    the interactions it reached) and still to run; ``stopped``: why the preset stopped the cell's
+    runs before their budget (``-`` for the others)."""
     cfg = load_preset(preset)
-    rows = []
+    stopped, rows = stopped_cells(cfg), []
     for task in cfg["tasks"]:
         for ds in cfg["ds"][task]:
             for algo in cfg["algos"]:
@@ -314,19 +315,28 @@ def run_status(preset: str) -> pd.DataFrame:
                         missing.append(seed)
                 rows.append({"task": task, "ds": ds, "method": method_label(algo), "finished": len(done),
                              "partial": "; ".join(partial) or "-",
-                             "to run": ", ".join(f"seed {s}" for s in missing) or "-"})
+                             "to run": ", ".join(f"seed {s}" for s in missing) or "-",
+                             "stopped": stopped.get((task, ds, algo), "-")})
     return pd.DataFrame(rows)
 
 
 def run_status_markdown(preset: str) -> str:
-    """The grid's state for ``paper_tables.md``: every run finished, or the cells that are not."""
+    """The grid's state for ``paper_tables.md``: every run finished, or the cells still to finish and
+    the cells the preset stopped, with why."""
     status = run_status(preset)
-    todo = status[(status.finished < len(load_preset(preset)["seeds"]))]
-    if todo.empty:
+    unfinished = status[status.finished < len(load_preset(preset)["seeds"])]
+    todo, stopped = unfinished[unfinished.stopped == "-"], unfinished[unfinished.stopped != "-"]
+    if unfinished.empty:
         return f"Every run of the grid is finished ({int(status.finished.sum())} runs).\n"
-    return (f"{int(status.finished.sum())} runs are finished; the tables and claims above use those only. "
-            "Still to finish (partial: an unfinished run's evaluations so far, committed as `partial_log.csv`):"
-            f"\n\n{_md(todo.reset_index(drop=True))}")
+    parts = [f"{int(status.finished.sum())} runs are finished; the tables and claims above use those only."]
+    if not todo.empty:
+        parts.append("Still to finish (partial: an unfinished run's evaluations so far, committed as "
+                     f"`partial_log.csv`):\n\n{_md(todo.drop(columns='stopped').reset_index(drop=True))}")
+    if not stopped.empty:
+        table = _md(stopped.drop(columns="to run").rename(columns={"stopped": "why"}).reset_index(drop=True))
+        parts.append("Stopped before their budget (the workflow does not train them; their evaluations so far "
+                     f"are committed as `partial_log.csv`):\n\n{table}")
+    return "\n\n".join(part.rstrip("\n") for part in parts) + "\n"
 
 
 def paper_tables(preset: str, out: Path, tables_dir: Path) -> None:

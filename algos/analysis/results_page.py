@@ -36,11 +36,15 @@ def _status(preset: str) -> str:
 
     status = run_status(preset)
     seeds = len(load_preset(preset)["seeds"])
-    todo = int((seeds - status.finished).sum())
-    partial = int((status.partial != "-").sum())
-    return (f"{int(status.finished.sum())} runs finished" +
-            (f", {todo} still to finish ({partial} cell{'s' if partial != 1 else ''} with partial logs)" if todo
-             else ", the grid complete"))
+    left = seeds - status.finished
+    todo, stopped = int(left[status.stopped == "-"].sum()), int(left[status.stopped != "-"].sum())
+    partial = int(((status.partial != "-") & (status.stopped == "-")).sum())
+    text = f"{int(status.finished.sum())} runs finished"
+    if todo:
+        text += f", {todo} still to finish ({partial} cell{'s' if partial != 1 else ''} with partial logs)"
+    if stopped:
+        text += f", {stopped} stopped before their budget (why: the tables' *The grid's runs*)"
+    return text if todo or stopped else text + ", the grid complete"
 
 
 def final_prr_table(final: pd.DataFrame) -> list[str]:

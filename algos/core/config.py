@@ -64,7 +64,17 @@ def validate_preset(preset: dict, source: str) -> dict:
         bad = [n for n in sizes if n not in allowed]
         if bad:
             raise ConfigError(f"{source}: ds.{task}: {bad} not in the task's sizes {list(allowed)}")
+    for i, cell in enumerate(preset.get("stopped", [])):
+        if (cell["task"] not in preset["tasks"] or cell["ds"] not in preset["ds"][cell["task"]]
+                or cell["algo"] not in preset["algos"]):
+            raise ConfigError(f"{source}: stopped.{i}: {cell['algo']} on {cell['task']} ds {cell['ds']} is not a "
+                              f"cell of the preset's grid (its tasks, ds and algos)")
     return preset
+
+
+def stopped_cells(preset: dict) -> dict[tuple[str, int, str], str]:
+    """(task, ds, algo) -> why, for the cells of ``preset`` whose runs were stopped before their budget."""
+    return {(c["task"], c["ds"], c["algo"]): c["why"] for c in preset.get("stopped", [])}
 
 
 def load_preset(name: str) -> dict:

@@ -13,6 +13,7 @@ bytes) holds, over n trajectories with lengths T_i:
 
 from __future__ import annotations
 
+import hashlib
 import io
 import json
 import zipfile
@@ -139,13 +140,25 @@ def _check_array(path: Path, data, name: str, spec: Task, rows: int) -> np.ndarr
     return array
 
 
-def load_dataset(path: Path | str, task: str, n: int, mode: str = "deterministic") -> Dataset:
-    """The first ``n`` trajectories of the dataset at ``path``, checked against the task registry and
-    the policy ``mode`` (deterministic or stochastic) the run's config asks for."""
-    path, spec = Path(path), get_task(task)
+def _existing(path: Path | str, task: str, mode: str) -> Path:
+    path = Path(path)
     if not path.is_file():
         flag = "" if mode == "deterministic" else f" --mode {mode}"
         raise DatasetError(f"dataset {path} is missing; sample it with `python -m algos demos --task {task}{flag}`")
+    return path
+
+
+def dataset_sha256(path: Path | str, task: str, mode: str = "deterministic") -> str:
+    """sha256 of the dataset file's bytes. Sampling gives the same bytes again on the same kind of CPU,
+    not on another: the expert's float32 products round differently there, and on a task whose
+    dynamics amplify that (Hopper, Humanoid) the trajectories part (docs/reference.md)."""
+    return hashlib.sha256(_existing(path, task, mode).read_bytes()).hexdigest()
+
+
+def load_dataset(path: Path | str, task: str, n: int, mode: str = "deterministic") -> Dataset:
+    """The first ``n`` trajectories of the dataset at ``path``, checked against the task registry and
+    the policy ``mode`` (deterministic or stochastic) the run's config asks for."""
+    path, spec = _existing(path, task, mode), get_task(task)
     try:
         data = dict(np.load(path, allow_pickle=False))
         meta = json.loads(str(data["meta"].reshape(-1)[0]))

@@ -22,13 +22,14 @@ from algos.core.errors import ConfigError, TrainingDiverged
 from algos.core.files import atomic_write_text, dataset_file, run_dir
 from algos.core.performance import prr, read_performance
 from algos.core.registry import METHODS
-from algos.data.datasets import load_dataset
+from algos.data.datasets import dataset_sha256, load_dataset
 from algos.data.experts import rollout_episodes
-from algos.data.minari_io import PREFIX as MINARI, load_minari  # common.demos: minari:<id>, a local Minari dataset
+from algos.data.minari_io import PREFIX as MINARI, load_minari, minari_hash  # common.demos: minari:<id>, a local Minari dataset
 from algos.harness.context import float_mode
 from algos.harness.precision import bfloat16_missing
 
-NOT_COMPARED = ("threads", "batch")  # may differ between a run and its resumption
+NOT_COMPARED = ("threads", "batch", "demos_sha256")  # may differ between a run and its resumption (the
+# dataset's hash is checked on its own: configs written before it was recorded have none)
 LATER_KEYS = {"precision": "float32"}  # keys added since runs were first written, as those runs had them
 BATCH_MAY_DIFFER = ("algo", "seed", "dpig.obs_norm")  # what the members of a batch may differ in
 # A finished member's log.csv, copied when another member of its batch diverged: Snakemake deletes a
@@ -42,12 +43,24 @@ def run_dataset(cfg: dict):
     mode = cfg.get("demos", "deterministic")
     if mode.startswith(MINARI):
         return load_minari(mode.removeprefix(MINARI), cfg["task"], cfg["ds"])
-    path = dataset_file(Path(cfg["experts_root"]) / cfg["task"], mode)
-    return load_dataset(path, cfg["task"], cfg["ds"], mode)
+    return load_dataset(dataset_file(Path(cfg["experts_root"]) / cfg["task"], mode), cfg["task"], cfg["ds"], mode)
+
+
+def run_dataset_sha256(cfg: dict) -> str:
+    """sha256 of the dataset ``run_dataset`` reads: the .npz file's bytes, or the Minari dataset's files."""
+    mode = cfg["demos"]
+    if mode.startswith(MINARI):
+        return minari_hash(mode.removeprefix(MINARI))
+    return dataset_sha256(dataset_file(Path(cfg["experts_root"]) / cfg["task"], mode), cfg["task"], mode)
 
 
 def _check_same_config(path: Path, cfg: dict) -> None:
     old = {**LATER_KEYS, **yaml.safe_load(path.read_text())}
+    if old.get("demos_sha256", cfg["demos_sha256"]) != cfg["demos_sha256"]:
+        raise ConfigError(f"{path}: the run started on another dataset (demos_sha256 {old['demos_sha256']}) than "
+                          f"the {cfg['demos']} dataset of {cfg['task']} now there ({cfg['demos_sha256']}); one "
+                          f"sampled on another kind of CPU differs (docs/reference.md). Put the run's dataset "
+                          f"back, or remove the run directory to start it again")
     strip = lambda c: {k: v for k, v in c.items() if k not in NOT_COMPARED}  # noqa: E731
     if strip(old) != strip(cfg):
         changed = sorted(k for k in set(old) | set(cfg) if k not in NOT_COMPARED and old.get(k) != cfg.get(k))
@@ -133,7 +146,7 @@ def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
     if len(cfgs) > 1:
         check_batchable(cfgs)
     dirs = [Path(out or run_dir(preset, task, ds, algo, seed)) for out, (algo, seed) in zip(outs, members)]
-    todo = []
+    todo, digest = [], None
     for cfg, out in zip(cfgs, dirs):
         if (out / KEPT_LOG).is_file() and (out / "policy.pt").is_file() and not (out / "log.csv").exists():
             shutil.copyfile(out / KEPT_LOG, out / "log.csv")
@@ -142,15 +155,15 @@ def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
             cfg["experts_root"] = str(experts_root)
         cfg["threads"] = threads
         check_precision(cfg)
-        if cfg["demos"].startswith(MINARI):  # the dataset's bytes, so that a resume refuses another one
-            from algos.data.minari_io import minari_hash
-
-            cfg["demos_sha256"] = minari_hash(cfg["demos"].removeprefix(MINARI))
         if cfg["device"] == "cuda" and not torch.cuda.is_available():
             raise ConfigError("device: cuda was asked for, but torch sees no CUDA device")
         if (out / "log.csv").exists() and (out / "policy.pt").exists():
             print(f"[{cfg['algo']} {task} ds{ds} seed{cfg['seed']}] {out} is finished; nothing to do")
             continue
+        if digest is None:  # the members of a batch share their expert and dataset
+            performance = read_performance(Path(cfg["experts_root"]) / task)
+            digest = run_dataset_sha256(cfg)
+        cfg["demos_sha256"] = digest  # the dataset's bytes, so that a resume refuses another one
         if (out / "config.yaml").exists():
             _check_same_config(out / "config.yaml", cfg)
         todo.append((cfg, out))
@@ -163,7 +176,6 @@ def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
         out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(out / "config.yaml", yaml.safe_dump(cfg, sort_keys=False))
     cfg = todo[0][0]
-    performance = read_performance(Path(cfg["experts_root"]) / task)
     dataset = run_dataset(cfg)
     torch.set_num_threads(threads)
     method = METHODS[cfg["algo"]]

@@ -14,6 +14,7 @@ deviations:
   - "GAIL: 5,000 pairs per TRPO iteration (not 50,000), 200 iterations (1M pairs), critic 5 epochs of batch 1000"
   - "MGAIL: 25 iterations of 2,000 real steps (50k interactions)"
   - "DAC is not in the paper: Discriminator-Actor-Critic (Kostrikov et al. 2019) on SB3's TD3 (docs/dac.md), 500k interactions (Reacher 100k)"
+  - "DAC on Humanoid stopped before its 500k interactions, at 80k to 190k (`stopped` below; docs/dac.md): Humanoid's tables, claims and Figure 1 panel have no DAC"
 experts_root: experts
 tasks: [reacher, halfcheetah, hopper, walker2d, ant, humanoid]
 ds:  # the paper's ds = 4 column; ds 25 (Humanoid 240) later
@@ -26,6 +27,15 @@ ds:  # the paper's ds = 4 column; ds 25 (Humanoid 240) later
 seeds: [0, 1, 2]
 batch: cell  # one job trains a (task, ds) cell's Ours-family runs together
 algos: [ours, ours_nossf, ours_int, bc, bc_stochastic, gail, dac, mgail]  # mgail: Hopper only
+stopped:  # the evaluations so far are committed (partial_log.csv); the workflow does not train these runs
+  - task: humanoid
+    ds: 80
+    algo: dac
+    why: >-
+      each run's evaluation return is the same from 10k-20k on (PRR 0.02 to 0.04; docs/dac.md); finishing
+      them means training them again from the start (checkpoints are not committed), about 12 CPU hours
+      on an AMD EPYC with AVX2, and on a dataset sampled there, which differs from the one they read
+      (docs/reference.md)
 common:
   eval_every: 5000
   eval_episodes: 10
