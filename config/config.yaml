@@ -1,2 +1,2 @@
 # The workflow's only setting: which preset of config/presets/ to run (override with --config preset=NAME).
-preset: laptop
+preset: six_tasks
