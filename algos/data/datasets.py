@@ -1,7 +1,7 @@
 """Expert datasets: sampled once per task at its largest size; smaller sizes are the first n trajectories.
 
-A dataset file (``.npz``, written with fixed zip timestamps so that regenerating it gives the same
-bytes) holds, over n trajectories with lengths T_i:
+A dataset file (``.npz``, written with fixed zip timestamps so that regenerating it on the same kind
+of CPU gives the same bytes: ``dataset_sha256``) holds, over n trajectories with lengths T_i:
 
 - ``obs``: raw observations, float32, (sum(T_i + 1), obs_dim): each trajectory's T_i + 1 states;
 - ``acts``: the executed (clipped) actions, float32, (sum T_i, act_dim);

@@ -24,7 +24,8 @@ from algos.core.performance import prr, read_performance
 from algos.core.registry import METHODS
 from algos.data.datasets import dataset_sha256, load_dataset
 from algos.data.experts import rollout_episodes
-from algos.data.minari_io import PREFIX as MINARI, load_minari, minari_hash  # common.demos: minari:<id>, a local Minari dataset
+# common.demos: minari:<id>, a local Minari dataset
+from algos.data.minari_io import PREFIX as MINARI, load_minari, minari_hash
 from algos.harness.context import float_mode
 from algos.harness.precision import bfloat16_missing
 
