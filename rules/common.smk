@@ -4,7 +4,7 @@ import subprocess
 import time
 from typing import NamedTuple
 
-from algos.core.config import load_preset, report_paths, stopped_cells
+from algos.core.config import load_preset, report_paths, runs_on, stopped_cells
 from algos.core.files import CLAIM_SOURCES, dataset_file
 from algos.core.registry import METHODS
 from algos.core.tasks import get_task
@@ -101,10 +101,10 @@ BATCH_JOBS: list[BatchJob] = []  # filled by rules/runs.smk and rules/study.smk
 
 
 def grid(algos, tasks=None):
-    """log.csv of every (task, ds, algo, seed) of the preset, for the given methods, but the stopped
-    cells'; MGAIL runs on Hopper only, as in the paper (Figure 2)."""
+    """log.csv of every (task, ds, algo, seed) of the preset's grid (``runs_on``), for the given methods,
+    but the stopped cells'."""
     return [run_path(t, ds, a, s) for t in (tasks or P["tasks"]) for ds in P["ds"][t]
-            for a in algos for s in P["seeds"] if (a != "mgail" or t == "hopper") and (t, ds, a) not in STOPPED]
+            for a in algos for s in P["seeds"] if runs_on(a, t) and (t, ds, a) not in STOPPED]
 
 
 def dataset_input(dataset, runs):

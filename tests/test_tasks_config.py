@@ -118,5 +118,8 @@ def test_a_stopped_cell_must_be_a_cell_of_the_grid():
         bad = {**base, "stopped": [{**preset["stopped"][0], **cell}]}
         with pytest.raises(ConfigError, match=f"x.yaml: stopped.0: {message} is not a cell of the preset's grid"):
             validate_preset(bad, "x.yaml")
+    with pytest.raises(ConfigError, match="stopped.0: mgail on reacher ds 4 is not a cell"):  # MGAIL: Hopper only
+        validate_preset({**preset, "stopped": [{**preset["stopped"][0], "task": "reacher", "ds": 4, "algo": "mgail"}]},
+                        "x.yaml")
     with pytest.raises(ConfigError, match="stopped.0: 'why' is a required property"):
         validate_preset({**preset, "stopped": [{"task": "humanoid", "ds": 80, "algo": "dac"}]}, "x.yaml")

@@ -18,7 +18,7 @@ from algos.analysis.claims import claims_markdown
 from algos.analysis.figures import curve_panel, finish_figure, preset_caption
 from algos.analysis.metrics import PAPER_TABLE1, cpu_time_kind, interactions_to, mean_time_to_expert, median_ci
 from algos.analysis.runs import AVERAGED, load_runs, method_label, with_averaged
-from algos.core.config import BEYOND_PAPER, load_preset, stopped_cells
+from algos.core.config import BEYOND_PAPER, load_preset, runs_on, stopped_cells
 from algos.core.files import PARTIAL_LOG, atomic_write_text, run_dir
 from algos.core.performance import read_performance
 from algos.core.tasks import get_task
@@ -292,7 +292,7 @@ def write_tables(preset: str, out_dir: Path) -> dict[str, pd.DataFrame]:
 
 
 def run_status(preset: str) -> pd.DataFrame:
-    """Every (task, ds, method) of the preset's grid (MGAIL on Hopper only) and how far its seeds
+    """Every (task, ds, method) of the preset's grid (``runs_on``) and how far its seeds
     are: finished (``log.csv``), partial (``partial_log.csv``: an unfinished run's evaluations, with
     the interactions it reached) and still to run; ``stopped``: why the preset stopped the cell's
     runs before their budget (``-`` for the others)."""
@@ -301,7 +301,7 @@ def run_status(preset: str) -> pd.DataFrame:
     for task in cfg["tasks"]:
         for ds in cfg["ds"][task]:
             for algo in cfg["algos"]:
-                if algo == "mgail" and task != "hopper":
+                if not runs_on(algo, task):
                     continue
                 done, partial, missing = [], [], []
                 for seed in cfg["seeds"]:

@@ -66,10 +66,16 @@ def validate_preset(preset: dict, source: str) -> dict:
             raise ConfigError(f"{source}: ds.{task}: {bad} not in the task's sizes {list(allowed)}")
     for i, cell in enumerate(preset.get("stopped", [])):
         if (cell["task"] not in preset["tasks"] or cell["ds"] not in preset["ds"][cell["task"]]
-                or cell["algo"] not in preset["algos"]):
+                or cell["algo"] not in preset["algos"] or not runs_on(cell["algo"], cell["task"])):
             raise ConfigError(f"{source}: stopped.{i}: {cell['algo']} on {cell['task']} ds {cell['ds']} is not a "
-                              f"cell of the preset's grid (its tasks, ds and algos)")
+                              f"cell of the preset's grid (its tasks, ds and algos; MGAIL on Hopper only)")
     return preset
+
+
+def runs_on(algo: str, task: str) -> bool:
+    """Whether a preset's grid runs ``algo`` on ``task``: every method on every task, but MGAIL on Hopper
+    only, as in the paper (Figure 2)."""
+    return algo != "mgail" or task == "hopper"
 
 
 def stopped_cells(preset: dict) -> dict[tuple[str, int, str], str]:
