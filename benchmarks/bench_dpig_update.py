@@ -28,6 +28,7 @@ import numpy as np
 import torch
 
 from algos.core.config import run_config
+from algos.data.inputs import standardisation
 from algos.methods.dpig import DPIG, Member
 from tests.plain_dpig import plain_copy, plain_update
 
@@ -45,7 +46,7 @@ def make_agent(preset: str, task: str, device: str, hidden: list[int] | None = N
     states = rng.normal(size=(4000, spec.obs_dim)).astype(np.float32)
     actions = np.tanh(rng.normal(size=(4000, spec.act_dim))).astype(np.float32)
     agent = DPIG(cfg, [Member("ours", 0, cfg["obs_norm"])], task, states, actions, 10000, torch.device(device),
-                 precision)
+                 precision, stats=[standardisation(cfg["obs_norm"], states)])
     for s in rng.normal(size=(5000, spec.obs_dim)).astype(np.float32):
         agent.buffer.add(torch.as_tensor(s, device=device)[None], torch.zeros(1, spec.act_dim, device=device))
     return agent

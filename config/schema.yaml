@@ -72,7 +72,7 @@ properties:
   common:
     type: object
     additionalProperties: false
-    required: [eval_every, eval_episodes, eval_seed, device, flush_denormal, demos, precision]
+    required: [eval_every, eval_episodes, eval_seed, device, flush_denormal, demos, precision, episode_constant]
     properties:
       eval_every: {$ref: "#/definitions/posint", description: "interactions between evaluations"}
       eval_episodes: {$ref: "#/definitions/posint"}
@@ -97,6 +97,13 @@ properties:
           reading) or trajectories sampled from the stochastic TRPO policy (demos_stochastic.npz, as
           openai/imitation's pipeline samples them), or minari:<dataset id>, a local Minari dataset of
           the task's environment (the root in MINARI_DATASETS_PATH; its hash goes into config.yaml)
+      episode_constant:
+        enum: [data, centre, reset]
+        description: >-
+          how a method that standardises its inputs (obs_norm expert or expert_masked) scales a coordinate
+          that is constant within every expert trajectory but differs between them (Reacher's goal):
+          data: by the dataset's std; centre: centred, not scaled; reset: by that coordinate's std over
+          2,000 resets of the environment (algos/data/inputs.py)
   dpig:
     type: object
     additionalProperties: false

@@ -141,15 +141,15 @@ def test_a_coordinate_constant_in_the_expert_data_is_centred_not_scaled():
     std, a learner's contact of 0.5 would reach the networks as 5e5. Such a coordinate keeps std 1."""
     import numpy as np
 
-    from algos.harness.networks import obs_stats
+    from algos.data.inputs import standardisation
 
     states = np.array([[1.0, 0.0, 2.0], [3.0, 0.0, 2.0 + 1e-9], [5.0, 0.0, 2.0]])
-    mean, std = obs_stats("expert", states)
+    mean, std = standardisation("expert", states)
     assert np.allclose(mean, states.mean(0)) and std[0] == states[:, 0].std()
     assert std[1] == std[2] == 1.0
     assert (np.array([3.0, 0.5, 2.0]) - mean)[1] / std[1] == 0.5
-    assert np.array_equal(obs_stats("none", states)[1], np.ones(3))
-    mean, std = obs_stats("expert_masked", states)  # dropped: whatever the learner's contact, 0
+    assert np.array_equal(standardisation("none", states)[1], np.ones(3))
+    mean, std = standardisation("expert_masked", states)  # dropped: whatever the learner's contact, 0
     assert np.array_equal((np.array([3.0, 0.5, 2.5]) - mean) / std, [0.0, 0.0, 0.0])
 
 
@@ -158,11 +158,11 @@ def test_a_constant_coordinate_is_found_by_equality_not_by_its_float32_std():
     their float32 mean), far above the std threshold; they are still constant, centred on their value."""
     import numpy as np
 
-    from algos.harness.networks import CONSTANT_STD, obs_stats
+    from algos.data.inputs import CONSTANT_STD, standardisation
 
     rng = np.random.default_rng(0)
     states = np.stack([rng.normal(size=74_989), np.full(74_989, 1.2295402)], 1).astype(np.float32)
-    assert states.std(0)[1] > 100 * CONSTANT_STD  # summed row by row, as obs_stats sums
-    mean, std = obs_stats("expert", states)
+    assert states.std(0)[1] > 100 * CONSTANT_STD  # summed row by row, as standardisation sums
+    mean, std = standardisation("expert", states)
     assert std[1] == 1.0 and mean[1] == states[0, 1]
     assert std[0] == states.std(0)[0] and mean[0] == states.mean(0)[0]

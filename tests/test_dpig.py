@@ -17,6 +17,7 @@ from algos.core.config import run_config
 from algos.core.errors import ConfigError
 from algos.core.errors import TrainingDiverged
 from algos.data.datasets import sample_dataset
+from algos.data.inputs import standardisation
 from algos.harness.context import TIMING_COLUMNS
 from algos.harness.networks import mlp
 from algos.harness.run import run, run_batch
@@ -36,7 +37,8 @@ def make_agent(algo="ours", seed=0, members=None, **cfg):
     expert_s = rng.normal(size=(200, 11)).astype(np.float32) + 2.0
     expert_a = np.tanh(rng.normal(size=(200, 3))).astype(np.float32)
     members = members or [Member(algo, seed, cfg.get("obs_norm", "none"))]
-    agent = DPIG({**TINY, **cfg}, members, "hopper", expert_s, expert_a, 1000, torch.device("cpu"))
+    agent = DPIG({**TINY, **cfg}, members, "hopper", expert_s, expert_a, 1000, torch.device("cpu"),
+                 stats=[standardisation(m.obs_norm, expert_s) for m in members])
     for s in rng.normal(size=(100, 11)).astype(np.float32):  # learner states far from the expert's
         agent.buffer.add(*agent.act(np.stack([s] * len(members))))
     return agent

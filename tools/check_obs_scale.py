@@ -1,5 +1,5 @@
 """How `obs_norm: expert` scales a task's states: the expert data's constant coordinates, and what a
-uniformly random policy's states become when standardised with a floored std and as `obs_stats` does
+uniformly random policy's states become when standardised with a floored std and as `standardisation` does
 (constant coordinates centred only).
 
     python tools/check_obs_scale.py --task ant --ds 4 --episodes 100
@@ -14,7 +14,7 @@ import numpy as np
 from algos.core.files import dataset_file
 from algos.core.tasks import make_env
 from algos.data.datasets import load_dataset
-from algos.harness.networks import constant_coordinates, obs_stats
+from algos.data.inputs import constant_coordinates, standardisation
 
 
 def random_states(task: str, episodes: int, seed: int) -> np.ndarray:
@@ -47,11 +47,11 @@ def main() -> None:
     print(f"{args.task} ds {args.ds} ({args.demos}): {constant.sum()} of {constant.size} coordinates "
           f"constant in the expert data")
     states = random_states(args.task, args.episodes, args.seed)
-    mean, std = obs_stats("expert", expert)
+    mean, std = standardisation("expert", expert)
     moved = np.abs(states[:, constant] - mean[constant])
     print(f"random policy: {args.episodes} episodes, {len(states)} states; {(moved > 0).any(1).sum()} states move "
           f"a constant coordinate (by up to {moved.max(initial=0.0):.3g})")
-    for name, scale in (("std floored at 1e-6", np.maximum(expert.std(0), 1e-6)), ("obs_stats", std)):
+    for name, scale in (("std floored at 1e-6", np.maximum(expert.std(0), 1e-6)), ("standardisation", std)):
         z = np.abs((states - mean) / scale)
         worst = int(z.max(0).argmax())
         print(f"  standardised, {name}: max |z| {z.max():.3g} (coordinate {worst}, expert std "

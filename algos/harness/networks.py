@@ -62,33 +62,6 @@ class DeterministicPolicy(BoundedPolicy):
         return self.squash(self.net(obs))
 
 
-CONSTANT_STD = 1e-6  # a coordinate of the expert data with a smaller std counts as constant
-
-
-def constant_coordinates(expert_states: np.ndarray) -> np.ndarray:
-    """(obs_dim,) bool: the coordinates of ``expert_states`` (n, obs_dim) that are constant, every value
-    the same or std below ``CONSTANT_STD``. Equality, not the std alone: a float32 std of a constant
-    column carries the rounding of its float32 mean (Humanoid's body masses, 74,989 equal values, have
-    a float32 std of 4e-4 to 6e-3)."""
-    return (expert_states.max(0) == expert_states.min(0)) | (expert_states.std(0) < CONSTANT_STD)
-
-
-def obs_stats(mode: str, expert_states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(mean, std) of an ``obs_norm`` mode: ``none`` gives (0, 1); ``expert`` the expert data's mean and
-    std, except that a constant coordinate (``constant_coordinates``) is centred and not scaled (std 1;
-    the mean of one that holds a single value is that value): Ant's contact forces that the expert never
-    makes are exactly 0 in its data, and dividing the learner's by a floored std would feed the networks
-    values near 1e6. ``expert_masked`` drops a constant coordinate instead (std inf: it reaches the
-    networks as 0 whatever the learner's value). ``expert_states``: (n, obs_dim)."""
-    dim = expert_states.shape[1]
-    if mode == "none":
-        return np.zeros(dim), np.ones(dim)
-    constant = constant_coordinates(expert_states)
-    single_value = expert_states.max(0) == expert_states.min(0)
-    mean = np.where(single_value, expert_states[0], expert_states.mean(0))
-    return mean, np.where(constant, np.inf if mode == "expert_masked" else 1.0, expert_states.std(0))
-
-
 def expert_pairs(dataset, subsample: int) -> tuple[np.ndarray, np.ndarray]:
     """Expert pairs, every ``subsample``-th step of each trajectory (Ho & Ermon's pipeline)."""
     states = np.concatenate([t.obs[:-1][::subsample] for t in dataset.trajectories])
@@ -97,16 +70,13 @@ def expert_pairs(dataset, subsample: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 class ObsNormalizer(nn.Module):
-    """Fixed standardisation s -> (s - mean) / std; identity for raw observations."""
+    """Fixed standardisation s -> (s - mean) / std (``algos.data.inputs.input_stats``); identity for raw
+    observations."""
 
     def __init__(self, mean: np.ndarray, std: np.ndarray):
         super().__init__()
         self.register_buffer("mean", torch.as_tensor(mean, dtype=torch.float32))
         self.register_buffer("std", torch.as_tensor(std, dtype=torch.float32))
-
-    @classmethod
-    def from_config(cls, mode: str, expert_states: np.ndarray) -> ObsNormalizer:
-        return cls(*obs_stats(mode, expert_states))
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         return (obs - self.mean) / self.std

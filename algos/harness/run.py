@@ -31,7 +31,7 @@ from algos.harness.precision import bfloat16_missing
 
 NOT_COMPARED = ("threads", "batch", "demos_sha256")  # may differ between a run and its resumption (the
 # dataset's hash is checked on its own: configs written before it was recorded have none)
-LATER_KEYS = {"precision": "float32"}  # keys added since runs were first written, as those runs had them
+LATER_KEYS = {"precision": "float32", "episode_constant": "data"}  # keys added since runs were first written, as those runs had them
 BATCH_MAY_DIFFER = ("algo", "seed", "dpig.obs_norm")  # what the members of a batch may differ in
 # A finished member's log.csv, copied when another member of its batch diverged: Snakemake deletes a
 # failed job's outputs, and the rerun restores the copy instead of training the member again.

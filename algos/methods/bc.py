@@ -16,6 +16,7 @@ from torch import nn
 
 from algos.core.tasks import get_task
 from algos.data.datasets import Dataset
+from algos.data.inputs import input_stats
 from algos.harness.context import RunContext, rng_state, set_rng_state
 from algos.harness.networks import (DeterministicPolicy, ObsNormalizer, load_deterministic_policy,
                                     save_deterministic_policy)
@@ -38,7 +39,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     generator = torch.Generator(device=device).manual_seed(seed)
-    normalizer = ObsNormalizer.from_config(b["obs_norm"], states).to(device)
+    normalizer = ObsNormalizer(*input_stats(b["obs_norm"], dataset, cfg["episode_constant"])).to(device)
     policy = DeterministicPolicy(spec.obs_dim, spec.act_dim, b["policy_hidden"], b["leaky_slope"],
                                  spec.action_low, spec.action_high).to(device)
     opt = torch.optim.Adam(policy.parameters(), lr=b["lr"])

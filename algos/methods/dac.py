@@ -49,8 +49,9 @@ from torch import nn
 from algos.core.errors import TrainingDiverged
 from algos.core.tasks import get_task, make_env
 from algos.data.datasets import Dataset
+from algos.data.inputs import input_stats
 from algos.harness.context import TRAIN_SEED_OFFSET, RunContext
-from algos.harness.networks import expert_pairs, obs_stats, tanh_mlp
+from algos.harness.networks import expert_pairs, tanh_mlp
 
 STAT_NAMES = ("disc_loss", "grad_penalty", "disc_expert_acc", "disc_gen_acc", "gen_reward_mean", "critic_loss")
 EXTRA_COLUMNS = (*STAT_NAMES, "absorbing_reward", "true_ep_return")
@@ -401,7 +402,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     """Train DAC for ``cfg`` into ``run_dir``, resuming from its checkpoint if there is one."""
     d, task, seed = cfg["dac"], cfg["task"], cfg["seed"]
     spec, total = get_task(task), d["max_interactions"]
-    mean, std = obs_stats(d["obs_norm"], dataset.states_actions()[0])
+    mean, std = input_stats(d["obs_norm"], dataset, cfg["episode_constant"])
     expert = expert_data(dataset, d["expert_subsample"], mean, std, spec.action_low, spec.action_high)
     torch.manual_seed(seed)
     trainer = DiscriminatorTrainer(Discriminator(spec.obs_dim + 1 + spec.act_dim, d["disc_hidden"]), d["disc_lr"],

@@ -24,8 +24,9 @@ from torch import nn
 
 from algos.core.tasks import get_task
 from algos.data.datasets import Dataset
+from algos.data.inputs import input_stats
 from algos.harness.context import RunContext
-from algos.harness.networks import expert_pairs, obs_stats, tanh_mlp
+from algos.harness.networks import expert_pairs, tanh_mlp
 
 EXTRA_COLUMNS = ("iteration", "disc_loss", "disc_expert_acc", "disc_gen_acc", "gen_reward_mean",
                  "true_ep_return")
@@ -161,8 +162,7 @@ def generator_actor(model: TRPO, mean: np.ndarray, std: np.ndarray):
 def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None:
     g, task, seed = cfg["gail"], cfg["task"], cfg["seed"]
     spec = get_task(task)
-    all_states, _ = dataset.states_actions()
-    mean, std = obs_stats(g["obs_norm"], all_states)
+    mean, std = input_stats(g["obs_norm"], dataset, cfg["episode_constant"])
     s_e, a_e = expert_pairs(dataset, g["expert_subsample"])
     expert = (torch.as_tensor((s_e - mean) / std, dtype=torch.float32), torch.as_tensor(a_e))
     torch.manual_seed(seed)

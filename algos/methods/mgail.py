@@ -24,8 +24,9 @@ from torch import nn
 
 from algos.core.tasks import get_task, make_env
 from algos.data.datasets import Dataset
+from algos.data.inputs import input_stats
 from algos.harness.context import RunContext, rng_state, set_rng_state
-from algos.harness.networks import BoundedPolicy, expert_pairs, module_actor, obs_stats, tanh_mlp
+from algos.harness.networks import BoundedPolicy, expert_pairs, module_actor, tanh_mlp
 from algos.methods.gail import Discriminator, discriminator_loss
 
 EXTRA_COLUMNS = ("iteration", "model_loss", "disc_loss", "policy_objective", "policy_std")
@@ -98,8 +99,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     m, task, seed = cfg["mgail"], cfg["task"], cfg["seed"]
     spec = get_task(task)
     env = make_env(task)
-    all_states, _ = dataset.states_actions()
-    mean, std = obs_stats(m["obs_norm"], all_states)
+    mean, std = input_stats(m["obs_norm"], dataset, cfg["episode_constant"])
     norm = lambda x: torch.as_tensor((x - mean) / std, dtype=torch.float32)  # noqa: E731
     s_e, a_e = expert_pairs(dataset, m["expert_subsample"])
     s_e, a_e = norm(s_e), torch.as_tensor(a_e)

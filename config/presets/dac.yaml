@@ -23,6 +23,7 @@ common:
   flush_denormal: true
   precision: float32
   demos: deterministic
+  episode_constant: data
 dac:
   # Sources: [paper] Kostrikov et al. 2019; [code] the authors' public code (google-research, dac/:
   # lfd_training_worker.py, ddpg_td3.py, common.py, gail.py, utils.py); [ours] our choice where neither says.

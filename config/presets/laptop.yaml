@@ -26,6 +26,7 @@ common:
   flush_denormal: true
   precision: float32
   demos: deterministic
+  episode_constant: data
 dpig:
   policy_hidden: [100, 100]
   reward_hidden: [256, 256]

@@ -13,6 +13,7 @@ from torch import nn
 
 from algos.core.tasks import get_task
 from algos.data.datasets import Dataset
+from algos.data.inputs import input_stats
 from algos.harness.networks import DeterministicPolicy, ObsNormalizer, mlp
 from algos.harness.precision import PRODUCTS, lowp_products
 from algos.harness.replay import ReplayBuffer
@@ -27,7 +28,7 @@ class Member(NamedTuple):
 
     algo: str  # ours | ours_nossf | ours_int
     seed: int
-    obs_norm: str  # none | expert
+    obs_norm: str  # none | expert | expert_masked
 
 
 def reward_grad_penalty(reward_net: StackedMLP, x_expert: torch.Tensor, x_learner: torch.Tensor,
@@ -53,10 +54,13 @@ class DPIG:
     :param capacity: replay buffer size (the config's buffer_size, or fewer if the run is shorter).
     :param precision: the matrix products' (``common.precision``): float32, or bfloat16 operands with
         float32 accumulation (weights, optimiser state, losses and the rest stay float32).
+    :param stats: each member's input standardisation (mean, std), (obs_dim,) each
+        (``algos.data.inputs.input_stats`` of its ``obs_norm``).
     """
 
     def __init__(self, cfg: dict, members: Sequence[Member], task: str, expert_states: np.ndarray,
-                 expert_actions: np.ndarray, capacity: int, device: torch.device, precision: str = "float32"):
+                 expert_actions: np.ndarray, capacity: int, device: torch.device, precision: str = "float32", *,
+                 stats: Sequence[tuple[np.ndarray, np.ndarray]]):
         spec = get_task(task)
         self.cfg, self.members, self.device = cfg, list(members), device
         self.products = PRODUCTS[precision]
@@ -75,7 +79,7 @@ class DPIG:
         self.policy_opt = make_optimizer(self.policy.parameters(), cfg)
         self.reward_opt = make_optimizer(self.reward_net.parameters(), cfg)
         self.screening_opt = make_optimizer(self.screening_net.parameters(), cfg)
-        self.normalizers = [ObsNormalizer.from_config(m.obs_norm, expert_states).to(device) for m in self.members]
+        self.normalizers = [ObsNormalizer(mean, std).to(device) for mean, std in stats]
         raw = torch.as_tensor(expert_states, device=device)
         with torch.no_grad():  # each member's B_E, in its own input scaling, (K, n_E, obs_dim)
             self.expert_states = torch.stack([norm(raw) for norm in self.normalizers])
@@ -298,6 +302,7 @@ def build_agent(cfgs: Sequence[dict], dataset: Dataset) -> DPIG:
     cfg = cfgs[0]
     d = cfg["dpig"]
     members = [Member(c["algo"], c["seed"], c["dpig"]["obs_norm"]) for c in cfgs]
+    stats = [input_stats(m.obs_norm, dataset, cfg["episode_constant"]) for m in members]
     return DPIG(d, members, cfg["task"], expert_states, expert_actions,
                 min(d["buffer_size"], max_interactions(cfg)), torch.device(cfg["device"]),
-                cfg.get("precision", "float32"))
+                cfg.get("precision", "float32"), stats=stats)

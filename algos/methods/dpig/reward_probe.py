@@ -25,8 +25,9 @@ import yaml
 from torch import nn
 
 from algos.core.tasks import get_task
+from algos.data.inputs import input_stats
 from algos.harness.networks import DeterministicPolicy, ObsNormalizer, mlp
-from algos.harness.run import run_dataset
+from algos.harness.run import LATER_KEYS, run_dataset
 
 PROBES = ("expert's action", "policy's action", "centre of the action box", "uniform random action",
           "another expert state's action")
@@ -109,8 +110,9 @@ def probe_run(run_dir: Path, recent: int = 20_000, seed: int = 0) -> tuple[Snaps
     snap = load_snapshot(run_dir)
     cfg, policy, reward_net = snap.cfg, snap.policy, snap.reward_net
     spec = get_task(cfg["task"])
-    expert_states, expert_actions = run_dataset(cfg).states_actions()
-    normalise = ObsNormalizer.from_config(cfg["dpig"]["obs_norm"], expert_states)
+    dataset = run_dataset(cfg)
+    expert_states, expert_actions = dataset.states_actions()
+    normalise = ObsNormalizer(*input_stats(cfg["dpig"]["obs_norm"], dataset, {**LATER_KEYS, **cfg}["episode_constant"]))
     states = normalise(torch.as_tensor(expert_states, dtype=torch.float32))
     rows = probe_actions(reward_net, policy, states, torch.as_tensor(expert_actions, dtype=torch.float32),
                          spec.action_low, spec.action_high, seed)
