@@ -147,6 +147,13 @@ properties:
         type: object
         description: per-task values of the keys above
         additionalProperties: {type: object}
+      algo_overrides:
+        type: object
+        description: >-
+          per-method, per-task values of the keys above (<algo>: {<task>: {key: value}}), applied after
+          task_overrides; the runs of a batch may differ in max_interactions and episodes
+        propertyNames: {enum: [ours, ours_nossf, ours_int]}
+        additionalProperties: {type: object, additionalProperties: {type: object}}
   study:
     description: the study preset's variants and phases (algos/core/study_plan.py)
     type: object

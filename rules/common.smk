@@ -109,11 +109,12 @@ def grid(algos, tasks=None):
 
 def dataset_input(dataset, runs):
     """``dataset`` as a training job's input where it exists or one of the job's ``runs`` has no
-    log.csv; else nothing. Datasets are not committed, and Snakemake reruns a job whose input another
-    job writes (ancient() or not): on a fresh clone, sampling a dataset for one missing run would
-    otherwise retrain every finished run that reads it. Where the dataset exists it stays an input, so
-    that a job run here keeps the set of inputs it recorded. ancient(): a dataset sampled again has
-    the same bytes, so its newer file time is no reason to retrain."""
+    log.csv; else nothing. The small tasks' datasets are committed and read as they are; Humanoid's is
+    sampled on demand, and Snakemake reruns a job whose input another job writes (ancient() or not):
+    on a fresh clone, sampling it for one missing run would otherwise retrain every finished run that
+    reads it. Where the dataset exists it stays an input, so that a job run here keeps the set of
+    inputs it recorded. ancient(): a file time is no reason to retrain (a resumed run refuses a
+    dataset of other bytes by its recorded demos_sha256)."""
     if os.path.isfile(dataset) or any(not os.path.isfile(r) for r in runs):
         return ancient(dataset)
     return []

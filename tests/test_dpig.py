@@ -238,6 +238,18 @@ def test_run_directory_and_log_columns(experts_root, tmp_path):
     assert log["cpu_time_s"].is_monotonic_increasing
 
 
+def test_a_run_ends_at_m_episodes_or_at_its_cap_and_its_log_says_which(experts_root, tmp_path):
+    """Reacher's episodes are 50 steps: M = 3 episodes ends a run at 150 interactions, before a cap of
+    300; a cap of 120 ends one before its 3 episodes. Only the last row names the end."""
+    by_episodes = pd.read_csv(_run(experts_root, tmp_path, "m", extra=["dpig.episodes=3"]) / "log.csv")
+    assert by_episodes[["interactions", "episodes"]].iloc[-1].tolist() == [150, 3]
+    assert by_episodes["ended_by"].fillna("").tolist() == ["", "", "episodes"]
+    by_cap = pd.read_csv(_run(experts_root, tmp_path, "cap", extra=["dpig.episodes=3", "dpig.max_interactions=120"])
+                         / "log.csv")
+    assert by_cap[["interactions", "episodes"]].iloc[-1].tolist() == [120, 2]
+    assert by_cap["ended_by"].fillna("").tolist() == ["", "", "max_interactions"]
+
+
 def _flushes_denormals() -> bool:
     return (torch.tensor([1e-39]) * 1.0).item() == 0.0  # 1e-39 is below float32's smallest normal
 
@@ -544,7 +556,8 @@ def test_nan_in_one_member_stops_that_member_only(experts_root, tmp_path, monkey
 
 
 def test_a_batch_of_runs_that_differ_in_other_settings_is_refused(experts_root, tmp_path):
-    with pytest.raises(ConfigError, match=r"differ only in algo, seed, dpig.obs_norm; ours seed0 and "
+    with pytest.raises(ConfigError, match=r"differ only in algo, seed, dpig.obs_norm, dpig.max_interactions, "
+                                          r"dpig.episodes; ours seed0 and "
                                           r"ours seed1 differ in dpig.lr"):
         run_batch([("ours", 0), ("ours", 1)], "reacher", 4, "smoke", experts_root=experts_root,
                   member_overrides=[[], ["dpig.lr=0.5"]])
@@ -557,6 +570,38 @@ def test_a_batch_of_runs_that_differ_in_other_settings_is_refused(experts_root, 
                      member_overrides=[[], ["dpig.obs_norm=none"]])  # obs_norm may differ
     assert [yaml.safe_load((d / "config.yaml").read_text())["dpig"]["obs_norm"] for d in outs] == ["expert", "none"]
     assert all((d / "log.csv").exists() for d in outs)
+
+
+def test_a_member_with_a_shorter_budget_leaves_its_batch_as_its_single_run_ends(experts_root, tmp_path):
+    """Members of a batch may have their own max_interactions: the shorter one's log equals its single
+    run's, and the other trains on to its own budget."""
+    common = ["dpig.checkpoint_every=10000", "common.eval_every=50"]
+    short, long = run_batch([("ours", 0), ("ours_int", 0)], "reacher", 4, "smoke",
+                            [tmp_path / "b" / "ours", tmp_path / "b" / "ours_int"], overrides=common,
+                            experts_root=experts_root,
+                            member_overrides=[["dpig.max_interactions=100"], ["dpig.max_interactions=250"]])
+    alone = run("ours", "reacher", 4, 0, "smoke", tmp_path / "alone", overrides=[*common, "dpig.max_interactions=100"],
+                experts_root=experts_root)
+    pd.testing.assert_frame_equal(_log(short), _log(alone))
+    assert _log(long)["interactions"].iloc[-1] == 250
+
+
+def test_algo_overrides_set_one_methods_budget_on_one_task(monkeypatch):
+    """``dpig.algo_overrides`` apply after the task's overrides, to their method and task only."""
+    import algos.core.config as config
+
+    preset = config.load_preset("six_tasks")
+    preset["dpig"]["algo_overrides"] = {"ours": {"hopper": {"max_interactions": 1234}, "reacher": {"episodes": 7}}}
+    config.validate_preset(preset, "six_tasks with algo_overrides")
+    monkeypatch.setattr(config, "load_preset", lambda name: preset)
+    dpig = lambda algo, task: config.run_config("six_tasks", algo, task, 4, 0)["dpig"]  # noqa: E731
+    assert dpig("ours", "hopper")["max_interactions"] == 1234 and dpig("ours", "hopper")["episodes"] == 2000
+    assert dpig("ours", "reacher")["episodes"] == 7 and dpig("ours", "reacher")["max_interactions"] == 20_000
+    assert dpig("ours_int", "hopper")["max_interactions"] == 300_000
+    assert "algo_overrides" not in dpig("ours", "hopper")
+    preset["dpig"]["algo_overrides"] = {"bc": {"hopper": {}}}
+    with pytest.raises(ConfigError, match="algo_overrides"):
+        config.validate_preset(preset, "six_tasks")
 
 
 def test_a_members_state_is_a_single_runs_state():

@@ -4,6 +4,7 @@ import time
 from pathlib import Path
 
 import pandas as pd
+import yaml
 
 from algos.analysis.figures import curve_figure
 from algos.analysis.reports import table1_markdown
@@ -90,9 +91,17 @@ def test_comparison_puts_dac_beside_the_other_presets_methods(tmp_path, monkeypa
     assert "| reacher | 25 | DAC (beyond the paper) | 1 | inf | inf | 0 | 3e+05 | - |" in ratios
 
 
-def _log_run(root, task, algo, seed, prr, prr_avg=None, every=5000, preset="six_tasks", name="log.csv"):
-    out = root / "results" / preset / task / ("ds80" if task == "humanoid" else "ds4") / algo / f"seed{seed}"
+def _log_run(root, task, algo, seed, prr, prr_avg=None, every=5000, preset="six_tasks", name="log.csv",
+             overrides=()):
+    """A run's log (``name``) of PRR values ``prr`` every ``every`` interactions, and its config.yaml
+    (the preset's settings with ``overrides``)."""
+    from algos.core.config import run_config
+
+    ds = 80 if task == "humanoid" else 4
+    out = root / "results" / preset / task / f"ds{ds}" / algo / f"seed{seed}"
     out.mkdir(parents=True, exist_ok=True)
+    config = run_config(preset, algo, task, ds, seed, overrides)
+    (out / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
     log = {"interactions": [i * every for i in range(len(prr))], "prr": prr, "return_mean": prr,
            "cpu_time_s": [float(i) for i in range(len(prr))]}
     if prr_avg is not None:
@@ -121,17 +130,22 @@ def test_run_status_lists_finished_partial_and_missing_runs(tmp_path, monkeypatc
     from algos.analysis.reports import run_status, run_status_markdown
 
     monkeypatch.chdir(tmp_path)
-    _log_run(tmp_path, "reacher", "ours", 0, [0.0, 0.9])
+    _log_run(tmp_path, "reacher", "ours", 0, [0.0, 0.9], overrides=["dpig.max_interactions=20000"])
     _log_run(tmp_path, "reacher", "ours", 1, [0.0, 0.5, 0.7], name="partial_log.csv")
+    _log_run(tmp_path, "reacher", "ours_int", 0, [0.0, 0.9])
     status = run_status("six_tasks").set_index(["task", "method"])
     assert status.loc[("reacher", "Ours")].to_dict() == {"ds": 4, "finished": 1, "partial": "seed 1 to 10,000",
-                                                         "to run": "seed 2", "stopped": "-"}
+                                                         "to run": "seed 2", "older budget": "seed 0 at 20,000 interactions",
+                                                         "stopped": "-"}
+    assert status.loc[("reacher", "Ours\\int"), "older budget"] == "-"  # trained to the preset's budget
     assert "MGAIL" not in status.loc["reacher"].index and "MGAIL" in status.loc["hopper"].index
     assert status.loc[("humanoid", "BC (stochastic demos)"), "to run"] == "seed 0, seed 1, seed 2"
     why = stopped_cells(load_preset("six_tasks"))[("humanoid", 80, "dac")]
     assert status.loc[("humanoid", "DAC (beyond the paper)"), "stopped"] == why
     text = run_status_markdown("six_tasks")
-    assert text.startswith("1 runs are finished")
+    assert text.startswith("2 runs are finished")
+    older, text = text.split("Still to finish")
+    assert "| reacher | 4 | Ours | seed 0 at 20,000 interactions |" in older and "Ours\\int" not in older
     todo, stopped = text.split("Stopped before their budget")
     assert "| reacher | 4 | Ours | 1 | seed 1 to 10,000 | seed 2 |" in todo and "| humanoid | 80 | DAC" not in todo
     assert stopped.count("| humanoid |") == 1 and why in stopped and "| reacher |" not in stopped

@@ -217,16 +217,45 @@ def test_claims_decide_c2_and_c3_against_the_paper_settings_gail(tmp_path):
     assert lines["C3"][1].endswith("criteria GAIL a / Ours a: " + claims.HOLDS)
 
 
+def _runs(rows):
+    """``load_runs``' frame from (task, algo, seed, interactions, episodes, prr) rows, ds 4."""
+    frame = pd.DataFrame(rows, columns=["task", "algo", "seed", "interactions", "episodes", "prr"])
+    return frame.assign(ds=4)
+
+
 def test_the_verdict_table_gives_each_cells_verdict_and_budget():
-    """One row per cell in the preset's task order, Ours' budget beside the paper's M episodes, and
-    each claim's verdict there; C5's two findings in one cell combine (one fails: does not hold)."""
+    """One row per cell in the preset's task order, the episodes Ours' runs completed of the paper's M
+    with the interactions that took, and each claim's verdict there; C5's two findings in one cell
+    combine (one fails: does not hold)."""
     six = load_preset("six_tasks")
     findings = {"C1": [claims.Finding("hopper", 4, claims.HOLDS, ""), claims.Finding("reacher", 4, claims.UNTESTABLE, "")],
                 "C5": [claims.Finding("hopper", 4, claims.HOLDS, ""), claims.Finding("hopper", 4, claims.FAILS, "")],
                 "C6": []}
-    rows = [line for line in claims.verdict_table(six, findings) if line.startswith("| ") and "task" not in line]
-    assert rows == ["| reacher | 4 | 20,000 (100,000) | not testable | - | - |",
-                    "| hopper | 4 | 300,000 (2,000,000) | holds | does not hold | - |"]
+    runs = _runs([("reacher", "ours", s, n, n // 50, 0.5) for s in range(3) for n in (0, 20_000)]
+                 + [("hopper", "ours", s, n, e, 0.9) for s, end, m in ((0, 812_345, 2000), (1, 1_020_000, 2001))
+                    for n, e in ((0, 0), (end, m))])
+    rows = [line for line in claims.verdict_table(six, findings, runs) if line.startswith("| ") and "task" not in line]
+    assert rows == ["| reacher | 4 | 400 of 2,000 (20,000) | not testable | - | - |",
+                    "| hopper | 4 | 2,000-2,001 of 2,000 (812,345-1,020,000) | holds | does not hold | - |"]
+
+
+def test_a_cell_is_judged_at_the_papers_budget_in_episodes_and_compared_where_both_ran():
+    r"""Ours below PRR 0.9 after the paper's M episodes does not hold C1 (not 'not testable'), however
+    few interactions that took; before M at its cap it is not testable. Against a shorter Ours\SSF,
+    C4 compares both at the shorter runs' last evaluation, and says so."""
+    six = load_preset("six_tasks")
+    final, inter, t1 = _tables([("walker2d", 4, "ours", 0.80), ("walker2d", 4, "ours_nossf", 0.55)])
+    done = [("walker2d", "ours", s, n, e, p) for s in range(3)
+            for n, e, p in ((0, 0, 0.0), (300_000, 1500, 0.65), (700_000, 2000, 0.80))]
+    short = [("walker2d", "ours_nossf", s, n, e, p) for s in range(3) for n, e, p in ((0, 0, 0.0), (300_000, 1400, 0.55))]
+    verdict, (c1,) = claims.claim_c1(six, final, inter, t1, _runs(done + short))
+    assert verdict == claims.FAILS and "after 2,000 of 2,000 episodes (700,000 interactions)" in c1.text
+    capped = [row for row in done if row[3] <= 300_000]
+    verdict, _ = claims.claim_c1(six, final, inter, t1, _runs(capped + short))
+    assert verdict == claims.UNTESTABLE
+    verdict, (c4,) = claims.claim_c4(six, final, inter, t1, _runs(done + short))
+    assert "Ours 0.65, Ours\\SSF 0.55 at 300,000 interactions (the shorter runs' last evaluation)" in c4.text
+    assert verdict == claims.HOLDS  # ahead by more than the margin where both ran
 
 
 def test_claims_report_the_averaged_policy_beside_ours():

@@ -2,10 +2,13 @@
 the measured numbers, and a verdict: *holds*, *does not hold*, or *not testable at this preset's
 budget*.
 
-A claim about reaching the expert cannot be refuted by a run that stopped long before the paper's
-budget, so a cell where Ours did not reach PRR 0.9 within fewer interactions than the paper's M
-episodes is *not testable* rather than *does not hold*; a comparison between two methods neither of
-which reached PRR 0.5 says nothing about either and is *not testable* as well. The numbers come from
+A claim about reaching the expert cannot be refuted by a run that stopped before the paper's budget,
+M episodes (Algorithm 1's loop; Appendix B: 2,000, Humanoid 10,000), so a cell where Ours did not
+reach PRR 0.9 and whose Ours runs stopped at their interaction cap before M episodes is *not
+testable* rather than *does not hold*; a run that completed M episodes is at the paper's budget
+whatever its interactions. A comparison between two methods neither of which reached PRR 0.5 says
+nothing about either and is *not testable* as well; one between runs of different lengths compares
+them at the shorter run's last evaluation. The numbers come from
 the tables beside the runs (``final.csv``, ``interactions.csv``, ``table1.csv``) and, for Hopper, from
 the study (``results/study/study.csv``) where it has been run; C2 and C3 on Hopper ds 4 are decided
 again against the GAIL the paper compared with (the paper preset's 50,000 pairs per iteration, one
@@ -31,12 +34,47 @@ MARGIN = 0.05  # differences of final PRR smaller than this count as equal
 HOLDS, FAILS, UNTESTABLE = "holds", "does not hold", "not testable at this preset's budget"
 
 
-def ours_budget(preset: dict, task: str) -> tuple[int, int]:
-    """(this preset's, the paper's) interaction budget of Ours on ``task``: M episodes of full length."""
-    d = {**preset["dpig"], **preset["dpig"].get("task_overrides", {}).get(task, {})}
-    paper_episodes = 10_000 if task == "humanoid" else 2000
-    full = get_task(task).max_episode_steps
-    return d["max_interactions"] or d["episodes"] * full, paper_episodes * full
+class Budget(NamedTuple):
+    """How far a method's finished runs of a cell trained, over their seeds (their last log rows):
+    episodes and interactions (min, max); ``m``: the paper's M episodes on the task."""
+
+    episodes: tuple[int, int] | None  # None: no finished run
+    interactions: tuple[int, int] | None
+    m: int
+
+    @property
+    def at_paper(self) -> bool:
+        """Every run completed the paper's M episodes."""
+        return self.episodes is not None and self.episodes[0] >= self.m
+
+    @property
+    def episodes_text(self) -> str:
+        if self.episodes is None:
+            return f"no finished run of the paper's {self.m:,} episodes"
+        return f"{_span(self.episodes)} of {self.m:,} episodes ({_span(self.interactions)} interactions)"
+
+
+def _span(pair: tuple[int, int]) -> str:
+    low, high = pair
+    return f"{low:,}" if low == high else f"{low:,}-{high:,}"
+
+
+def _last_rows(runs: pd.DataFrame, task: str, ds: int, algo: str, upto: float = np.inf) -> pd.DataFrame:
+    """Each seed's last log row of ``algo`` in the cell, among the rows at or before ``upto`` interactions."""
+    rows = runs[(runs.task == task) & (runs.ds == ds) & (runs.algo == algo) & (runs.interactions <= upto)]
+    if rows.empty:
+        return rows
+    return rows.sort_values("interactions", kind="stable").groupby("seed").tail(1)
+
+
+def run_budget(runs: pd.DataFrame, task: str, ds: int, algo: str = "ours", upto: float = np.inf) -> Budget:
+    """The ``Budget`` of ``algo``'s finished runs in the cell (``load_runs``' frame), up to ``upto``
+    interactions."""
+    last, m = _last_rows(runs, task, ds, algo, upto), get_task(task).paper_episodes
+    if last.empty or "episodes" not in last:
+        return Budget(None, None, m)
+    pair = lambda column: (int(last[column].min()), int(last[column].max()))  # noqa: E731
+    return Budget(pair("episodes"), pair("interactions"), m)
 
 
 def gail_budget(preset: dict, task: str) -> tuple[int, int]:
@@ -96,13 +134,13 @@ def claim_c1(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
         prr = _final(final, task, ds, "ours")
         if prr is None:
             continue
-        budget, paper = ours_budget(preset, task)
-        v = HOLDS if prr >= REACHED else (UNTESTABLE if budget < paper else FAILS)
+        budget = run_budget(runs, task, ds)
+        v = HOLDS if prr >= REACHED else (FAILS if budget.at_paper else UNTESTABLE)
         averaged = _final(final, task, ds, "ours_avg")
         also = "" if averaged is None else f"; its averaged policy (beyond the paper) {averaged:.2f}"
         seeds = _seeds_so_far(preset, _n_seeds(final, task, ds, ("ours",)))
-        lines.append(Finding(task, ds, v, f"{task} ds {ds}: final PRR {prr:.2f}{also}, after {budget:,} "
-                                          f"interactions (paper: up to {paper:,}){seeds}: {v}"))
+        lines.append(Finding(task, ds, v, f"{task} ds {ds}: final PRR {prr:.2f}{also}, after "
+                                          f"{budget.episodes_text}{seeds}: {v}"))
     return _overall([f.verdict for f in lines]), lines
 
 
@@ -124,13 +162,13 @@ def claim_c2(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
         if ours is None or gail is None:
             continue
         pairs, gail_total = gail_budget(preset, task)
-        budget, paper = ours_budget(preset, task)
-        v, what = _c2_verdict(ours, gail, gail_total, UNTESTABLE if budget < paper else FAILS)
+        budget = run_budget(runs, task, ds)
+        v, what = _c2_verdict(ours, gail, gail_total, FAILS if budget.at_paper else UNTESTABLE)
         averaged = _to(inter, task, ds, "ours_avg", REACHED)
         also = "" if averaged is None else f" (its averaged policy, beyond the paper: {_n(averaged)})"
         seeds = _seeds_so_far(preset, _n_seeds(inter, task, ds, ("ours", "gail")))
-        lines.append(Finding(task, ds, v, f"{task} ds {ds} (GAIL {pairs:,} pairs per iteration, Ours' budget "
-                                          f"{budget:,}): interactions to PRR {REACHED}: Ours {_n(ours)}{also}, "
+        lines.append(Finding(task, ds, v, f"{task} ds {ds} (GAIL {pairs:,} pairs per iteration, Ours: "
+                                          f"{budget.episodes_text}): interactions to PRR {REACHED}: Ours {_n(ours)}{also}, "
                                           f"GAIL {_n(gail)}; {what}{seeds}: {v}"))
     return _overall([f.verdict for f in lines]), lines
 
@@ -154,36 +192,55 @@ def claim_c3(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
     return _overall([f.verdict for f in lines]), lines
 
 
-def _compare(preset, final, task, ds, better: str, worse: str) -> tuple[str, str]:
-    """Is ``better``'s final PRR above ``worse``'s in this cell? Not testable where neither reached
-    PRR 0.5, or where ``better`` (an Ours variant) is still short of the expert under a budget below
-    the paper's."""
+def _common_end(runs: pd.DataFrame, task: str, ds: int, algos: tuple[str, str]) -> float | None:
+    """Where two methods' runs of a cell trained for different interactions (both interacting), the
+    shorter one's last evaluation (the least of its seeds' last interactions); else None."""
+    ends = []
+    for algo in algos:
+        last = _last_rows(runs, task, ds, algo)
+        if last.empty or not last.interactions.max():  # BC does not interact
+            return None
+        ends.append((int(last.interactions.max()), int(last.interactions.min())))
+    (long_a, short_a), (long_b, short_b) = ends
+    return None if long_a == long_b else float(short_b if long_a > long_b else short_a)
+
+
+def _compare(preset, final, runs, task, ds, better: str, worse: str) -> tuple[str, str]:
+    """Is ``better``'s final PRR above ``worse``'s in this cell? Runs of different lengths are compared
+    at the shorter run's last evaluation (the mean over seeds of each one's PRR there). Not testable
+    where neither reached PRR 0.5, or where ``better`` (an Ours variant) is still short of the expert
+    before the paper's budget (its runs, or the shorter ones compared with them, short of M episodes)."""
     a, b = _final(final, task, ds, better), _final(final, task, ds, worse)
     if a is None or b is None:
         return "", ""
-    budget, paper = ours_budget(preset, task)
-    if max(a, b) < MEANINGFUL or (a < REACHED and budget < paper and a <= b + MARGIN):
+    end, where = _common_end(runs, task, ds, (better, worse)), ""
+    at_paper = run_budget(runs, task, ds, better).at_paper
+    if end is not None:
+        a, b = (float(_last_rows(runs, task, ds, algo, end).prr.mean()) for algo in (better, worse))
+        at_paper = at_paper and run_budget(runs, task, ds, worse).at_paper
+        where = f" at {end:,.0f} interactions (the shorter runs' last evaluation)"
+    if max(a, b) < MEANINGFUL or (a < REACHED and not at_paper and a <= b + MARGIN):
         v = UNTESTABLE
     else:
         v = HOLDS if a > b + MARGIN else FAILS
     gap = " (within the margin: no clear difference)" if abs(a - b) <= MARGIN else ""
     seeds = _seeds_so_far(preset, _n_seeds(final, task, ds, (better, worse)))
-    return v, f"{DISPLAY_NAMES[better]} {a:.2f}, {DISPLAY_NAMES[worse]} {b:.2f}{gap}{seeds}"
+    return v, f"{DISPLAY_NAMES[better]} {a:.2f}, {DISPLAY_NAMES[worse]} {b:.2f}{where}{gap}{seeds}"
 
 
 def claim_c4(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
-    return _pairwise(preset, final, [("ours", "ours_nossf")])
+    return _pairwise(preset, final, runs, [("ours", "ours_nossf")])
 
 
 def claim_c5(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
-    return _pairwise(preset, final, [("ours", "bc"), ("ours", "bc_stochastic"), ("ours", "ours_int")])
+    return _pairwise(preset, final, runs, [("ours", "bc"), ("ours", "bc_stochastic"), ("ours", "ours_int")])
 
 
-def _pairwise(preset, final, pairs) -> tuple[str, list[str]]:
+def _pairwise(preset, final, runs, pairs) -> tuple[str, list[str]]:
     lines = []
     for task, ds in _cells(final):
         for better, worse in pairs:
-            v, numbers = _compare(preset, final, task, ds, better, worse)
+            v, numbers = _compare(preset, final, runs, task, ds, better, worse)
             if v:
                 lines.append(Finding(task, ds, v, f"{task} ds {ds}: final PRR {numbers}: {v}"))
     return _overall([f.verdict for f in lines]), lines
@@ -214,8 +271,8 @@ def _n(x: float) -> str:
 
 CLAIMS = [
     ("C1", "Ours reaches PRR about 1 on every task (Figure 1)",
-     f"final PRR of Ours >= {REACHED} in every cell; a cell below it whose budget is under the paper's "
-     "M episodes is not testable", claim_c1),
+     f"final PRR of Ours >= {REACHED} in every cell; a cell below it whose Ours runs stopped at their "
+     "interaction cap before the paper's M episodes is not testable", claim_c1),
     ("C2", "Ours needs at least ten times fewer interactions than GAIL to get there",
      f"interactions to PRR {REACHED} (median over seeds): GAIL / Ours >= 10; where GAIL never reached it, "
      "its whole budget over Ours' gives a lower bound", claim_c2),
@@ -224,7 +281,8 @@ CLAIMS = [
      "criterion b is not testable", claim_c3),
     ("C4", "The state screening function helps: Ours beats Ours\\SSF",
      f"final PRR of Ours above Ours\\SSF's by more than {MARGIN}; not testable where neither reached "
-     f"{MEANINGFUL}, or where Ours is below PRR {REACHED} and not ahead under a budget below the paper's",
+     f"{MEANINGFUL}, or where Ours is below PRR {REACHED} and not ahead before the paper's M episodes; runs "
+     "of different lengths compared at the shorter runs' last evaluation",
      claim_c4),
     ("C5", "BC and Ours\\int stay below Ours",
      f"final PRR of Ours above BC's and Ours\\int's by more than {MARGIN}; not testable as for C4",
@@ -315,12 +373,15 @@ def paper_gail_lines(study_csv: Path = STUDY_CSV, run: Path = PAPER_GAIL_RUN, no
 
 
 SHORT = {HOLDS: "holds", FAILS: "does not hold", UNTESTABLE: "not testable"}
+COMBINED = ("A claim's verdict over all cells (and a cell's, where a claim has several findings there): "
+            "*does not hold* if any finding does not hold, *holds* if every finding holds, else *not testable*.")
 
 
-def verdict_table(preset: dict, findings: dict[str, list[Finding]]) -> list[str]:
-    """Markdown lines: one row per cell that any claim decided, Ours' budget beside the paper's, and
-    each claim's verdict there (several findings in one cell, as C5's two comparisons, combine as the
-    overall verdict does); "-" where the claim has no finding in the cell."""
+def verdict_table(preset: dict, findings: dict[str, list[Finding]], runs: pd.DataFrame) -> list[str]:
+    """Markdown lines: one row per cell that any claim decided, the episodes Ours' runs completed of
+    the paper's M (with the interactions that took), and each claim's verdict there (several findings
+    in one cell, as C5's two comparisons, combine as the overall verdict does); "-" where the claim
+    has no finding in the cell."""
     cells = list(dict.fromkeys((f.task, f.ds) for key in findings for f in findings[key]))
     order = {task: i for i, task in enumerate(preset["tasks"])}
     cells.sort(key=lambda cell: (order.get(cell[0], len(order)), cell[1]))
@@ -328,16 +389,18 @@ def verdict_table(preset: dict, findings: dict[str, list[Finding]]) -> list[str]
         return []
     keys = list(findings)
     lines = ["Per cell (the details and the numbers follow, claim by claim):", "",
-             "| task | ds | Ours' budget in interactions (paper's: M full-length episodes) | "
+             "| task | ds | Ours' episodes of the paper's M (interactions) | "
              + " | ".join(keys) + " |",
              "|" + "---|" * (3 + len(keys))]
     for task, ds in cells:
-        budget, paper = ours_budget(preset, task)
+        budget = run_budget(runs, task, ds)
+        cell = "-" if budget.episodes is None else (f"{_span(budget.episodes)} of {budget.m:,} "
+                                                   f"({_span(budget.interactions)})")
         verdicts = []
         for key in keys:
             here = [f.verdict for f in findings[key] if (f.task, f.ds) == (task, ds)]
             verdicts.append(SHORT[_overall(here)] if here else "-")
-        lines.append(f"| {task} | {ds} | {budget:,} ({paper:,}) | " + " | ".join(verdicts) + " |")
+        lines.append(f"| {task} | {ds} | {cell} | " + " | ".join(verdicts) + " |")
     return [*lines, ""]
 
 
@@ -357,12 +420,12 @@ def decide_claims(preset: dict, tables: dict[str, pd.DataFrame],
 def readme_markdown(preset: dict, tables_dir: Path, runs: pd.DataFrame) -> str:
     """The README's short form of the Claims: the verdict of each claim per cell and over all cells."""
     decided = decide_claims(preset, read_tables(tables_dir), runs)
-    per_cell = verdict_table(preset, {key: findings for key, (_, findings) in decided.items()})[2:-1]
+    per_cell = verdict_table(preset, {key: findings for key, (_, findings) in decided.items()}, runs)[2:-1]
     if not per_cell:
         return "No cell of this preset has the runs any claim needs yet.\n"
     overall = " | ".join(SHORT[verdict] for verdict, _ in decided.values())
     claims = "; ".join(f"{key}: {claim}" for key, claim, _, _ in CLAIMS)
-    return "\n".join([*per_cell, f"| all cells | | | {overall} |", "", f"{claims}.", ""])
+    return "\n".join([*per_cell, f"| all cells | | | {overall} |", "", f"{COMBINED} {claims}.", ""])
 
 
 def claims_markdown(preset: dict, tables_dir: Path, runs: pd.DataFrame) -> str:
@@ -374,7 +437,8 @@ def claims_markdown(preset: dict, tables_dir: Path, runs: pd.DataFrame) -> str:
            "about where training ends; a comparison of two methods that both stayed below PRR "
            f"{MEANINGFUL} says nothing about either).", ""]
     decided = decide_claims(preset, tables, runs)
-    out += verdict_table(preset, {key: findings for key, (_, findings) in decided.items()})
+    out += verdict_table(preset, {key: findings for key, (_, findings) in decided.items()}, runs)
+    out += [COMBINED, ""]
     for key, claim, rule, _ in CLAIMS:
         verdict, lines = decided[key]
         out += [f"### {key}: {claim}", f"Rule: {rule}.", "", f"**Verdict: {verdict}.**", ""]

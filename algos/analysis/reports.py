@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import yaml
 
 from algos.analysis.claims import claims_markdown
 from algos.analysis.figures import curve_panel, finish_figure, preset_caption
@@ -291,11 +292,29 @@ def write_tables(preset: str, out_dir: Path) -> dict[str, pd.DataFrame]:
     return tables
 
 
+BUDGET_KEYS = ("max_interactions", "episodes")  # an Ours-family run's budget (dpig section)
+
+
+def _older_budget(preset: str, path: Path, algo: str, task: str, ds: int, seed: int) -> str:
+    """For a finished Ours-family run trained to another budget than the preset's now: that budget
+    ("300,000 interactions"); else ""."""
+    from algos.core.config import SECTION, run_config
+
+    if SECTION[algo] != "dpig":
+        return ""
+    ran = yaml.safe_load((path / "config.yaml").read_text())["dpig"]
+    now = run_config(preset, algo, task, ds, seed)["dpig"]
+    if all(ran[key] == now[key] for key in BUDGET_KEYS):
+        return ""
+    return f"{ran['max_interactions']:,} interactions" if ran["max_interactions"] else f"{ran['episodes']:,} episodes"
+
+
 def run_status(preset: str) -> pd.DataFrame:
     """Every (task, ds, method) of the preset's grid (``runs_on``) and how far its seeds
     are: finished (``log.csv``), partial (``partial_log.csv``: an unfinished run's evaluations, with
-    the interactions it reached) and still to run; ``stopped``: why the preset stopped the cell's
-    runs before their budget (``-`` for the others)."""
+    the interactions it reached) and still to run; ``older budget``: finished runs trained to a
+    shorter budget than the preset's now (they stand in for the cell until they are trained again);
+    ``stopped``: why the preset stopped the cell's runs before their budget (``-`` for the others)."""
     cfg = load_preset(preset)
     stopped, rows = stopped_cells(cfg), []
     for task in cfg["tasks"]:
@@ -303,11 +322,14 @@ def run_status(preset: str) -> pd.DataFrame:
             for algo in cfg["algos"]:
                 if not runs_on(algo, task):
                     continue
-                done, partial, missing = [], [], []
+                done, partial, missing, older = [], [], [], []
                 for seed in cfg["seeds"]:
                     path = run_dir(preset, task, ds, algo, seed)
                     if (path / "log.csv").is_file():
                         done.append(seed)
+                        budget = _older_budget(preset, path, algo, task, ds, seed)
+                        if budget:
+                            older.append(f"seed {seed} at {budget}")
                     elif (path / PARTIAL_LOG).is_file():
                         reached = int(pd.read_csv(path / PARTIAL_LOG).interactions.max())
                         partial.append(f"seed {seed} to {reached:,}")
@@ -316,6 +338,7 @@ def run_status(preset: str) -> pd.DataFrame:
                 rows.append({"task": task, "ds": ds, "method": method_label(algo), "finished": len(done),
                              "partial": "; ".join(partial) or "-",
                              "to run": ", ".join(f"seed {s}" for s in missing) or "-",
+                             "older budget": "; ".join(older) or "-",
                              "stopped": stopped.get((task, ds, algo), "-")})
     return pd.DataFrame(rows)
 
@@ -326,14 +349,23 @@ def run_status_markdown(preset: str) -> str:
     status = run_status(preset)
     unfinished = status[status.finished < len(load_preset(preset)["seeds"])]
     todo, stopped = unfinished[unfinished.stopped == "-"], unfinished[unfinished.stopped != "-"]
-    if unfinished.empty:
+    older = status[status["older budget"] != "-"]
+    if unfinished.empty and older.empty:
         return f"Every run of the grid is finished ({int(status.finished.sum())} runs).\n"
     parts = [f"{int(status.finished.sum())} runs are finished; the tables and claims above use those only."]
+    if not older.empty:
+        table = _md(older[["task", "ds", "method", "older budget"]].reset_index(drop=True))
+        parts.append("Finished at an older, shorter budget than the preset's now (they stand in for their cells, "
+                     "and the claims judge them by the episodes they completed, until the runs at the preset's "
+                     f"budget replace them; those runs' evaluations so far are under `results/notes/budget/`):"
+                     f"\n\n{table}")
     if not todo.empty:
+        columns = ["stopped", "older budget"]
         parts.append("Still to finish (partial: an unfinished run's evaluations so far, committed as "
-                     f"`partial_log.csv`):\n\n{_md(todo.drop(columns='stopped').reset_index(drop=True))}")
+                     f"`partial_log.csv`):\n\n{_md(todo.drop(columns=columns).reset_index(drop=True))}")
     if not stopped.empty:
-        table = _md(stopped.drop(columns="to run").rename(columns={"stopped": "why"}).reset_index(drop=True))
+        table = _md(stopped.drop(columns=["to run", "older budget"]).rename(columns={"stopped": "why"})
+                    .reset_index(drop=True))
         parts.append("Stopped before their budget (the workflow does not train them; their evaluations so far "
                      f"are committed as `partial_log.csv`):\n\n{table}")
     return "\n\n".join(part.rstrip("\n") for part in parts) + "\n"

@@ -124,9 +124,10 @@ def run_config(preset_name: str, algo: str, task: str, ds: int, seed: int,
     section = SECTION[algo]
     if section not in preset:
         raise ConfigError(f"preset {preset_name!r} has no {section!r} section for algorithm {algo!r}")
-    for name in dict.fromkeys(SECTION.values()):  # per-task values first, the command line after them
+    for name in dict.fromkeys(SECTION.values()):  # per-task, then per-method values, the command line after them
         if name in preset:
             preset[name].update(preset[name].pop("task_overrides", {}).get(task, {}))
+            preset[name].update(preset[name].pop("algo_overrides", {}).get(algo, {}).get(task, {}))
     if METHODS[algo].demos:  # a method that always reads one dataset (before the command line's changes)
         preset["common"]["demos"] = METHODS[algo].demos
     for item in overrides:

@@ -27,6 +27,7 @@ class Task:
     :param paper_random: the paper's random-policy return (mean, std).
     :param paper_expert: the paper's expert return (mean, std).
     :param dataset_sizes: numbers of expert trajectories the paper trains with (its ``ds``).
+    :param paper_episodes: the episodes M that the paper trains Ours for (Appendix B).
     """
 
     name: str
@@ -41,6 +42,7 @@ class Task:
     paper_random: tuple[float, float]
     paper_expert: tuple[float, float]
     dataset_sizes: tuple[int, ...]
+    paper_episodes: int = 2000
 
     @property
     def max_dataset_size(self) -> int:
@@ -71,7 +73,7 @@ TASKS: dict[str, Task] = {
         Task("ant", "Ant-v1", "Ant-v5", 105, 8, 111, 8, 1000, 1.0,
              (-69.68, 111.10), (4812.93, 122.26), _MUJOCO_DS),
         Task("humanoid", "Humanoid-v1", "Humanoid-v5", 348, 17, 376, 17, 1000, 0.4,
-             (122.87, 35.11), (10395.51, 205.81), (80, 160, 240)),
+             (122.87, 35.11), (10395.51, 205.81), (80, 160, 240), 10_000),
     )
 }
 

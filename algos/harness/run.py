@@ -29,10 +29,12 @@ from algos.data.minari_io import PREFIX as MINARI, load_minari, minari_hash
 from algos.harness.context import float_mode
 from algos.harness.precision import bfloat16_missing
 
-NOT_COMPARED = ("threads", "batch", "demos_sha256")  # may differ between a run and its resumption (the
-# dataset's hash is checked on its own: configs written before it was recorded have none)
+# may differ between a run and its resumption: the dataset's hash is checked on its own (configs written
+# before it was recorded have none), and the preset's deviations are words about the settings, not settings
+NOT_COMPARED = ("threads", "batch", "demos_sha256", "deviations")
 LATER_KEYS = {"precision": "float32", "episode_constant": "data"}  # keys added since runs were first written, as those runs had them
-BATCH_MAY_DIFFER = ("algo", "seed", "dpig.obs_norm")  # what the members of a batch may differ in
+# what the members of a batch may differ in: a member whose budget ends first leaves the batch
+BATCH_MAY_DIFFER = ("algo", "seed", "dpig.obs_norm", "dpig.max_interactions", "dpig.episodes")
 # A finished member's log.csv, copied when another member of its batch diverged: Snakemake deletes a
 # failed job's outputs, and the rerun restores the copy instead of training the member again.
 KEPT_LOG = "log.kept.csv"
@@ -103,8 +105,8 @@ def check_precision(cfg: dict) -> None:
 
 
 def check_batchable(cfgs: list[dict]) -> None:
-    """Refuse a batch whose runs are not all Ours-family runs that differ only in algo, seed and
-    dpig.obs_norm, naming the key that differs."""
+    """Refuse a batch whose runs are not all Ours-family runs that differ only in ``BATCH_MAY_DIFFER``,
+    naming the key that differs."""
     tag = lambda c: f"{c['algo']} seed{c['seed']}"  # noqa: E731
     for cfg in cfgs:
         if not METHODS[cfg["algo"]].batched:
@@ -135,7 +137,7 @@ def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
               experts_root: Path | None = None, member_overrides: list[list[str]] | None = None) -> list[Path]:
     """Train the runs ``members`` ((algo, seed) pairs) of one task and ds in one process: one run of any
     method, or several runs of batched methods (the Ours family) as one batch (the module's ``train_batch``) that may differ
-    only in algo, seed and dpig.obs_norm. Each run has its own directory (``outs``, default
+    only in ``BATCH_MAY_DIFFER`` (algo, seed, obs_norm and budget). Each run has its own directory (``outs``, default
     ``run_dir``), resumed or skipped as it says; each run's config.yaml records the batch.
 
     :param overrides: ``--set KEY=VALUE`` for every run; ``member_overrides``: more for each run.

@@ -10,7 +10,7 @@ deviations:
   - "leaky ReLU slope 0.01 (not given in the paper); biases initialised to zero, weights Xavier uniform"
   - "PyTorch RMSProp (mean square starts at 0, eps outside the root) instead of TensorFlow's"
   - "reward and screening nets 2x256 instead of 2x1000 (to fit a CPU budget)"
-  - "Ours stops at max_interactions (Reacher 20k, HalfCheetah 200k, the others 300k) instead of M = 2000 episodes (Humanoid 10000)"
+  - "Ours trains for the paper's M = 2000 episodes (Humanoid 10000), capped at 2M interactions, on every task but HalfCheetah, and so does Ours\\SSF on Ant and Humanoid; HalfCheetah's Ours and Ours\\SSF stop at 200k interactions, Ours\\SSF elsewhere and Ours\\int everywhere at 300k (Reacher 20k), before M episodes; runs still at an older, shorter budget are listed in `The grid's runs` below"
   - "GAIL: 5,000 pairs per TRPO iteration (not 50,000), 200 iterations (1M pairs), critic 5 epochs of batch 1000"
   - "MGAIL: 25 iterations of 2,000 real steps (50k interactions)"
   - "DAC is not in the paper: Discriminator-Actor-Critic (Kostrikov et al. 2019) on SB3's TD3 (docs/dac.md), 500k interactions (Reacher 100k)"
@@ -68,6 +68,16 @@ dpig:
     reacher: {max_interactions: 20000}
     halfcheetah: {max_interactions: 200000}
     humanoid: {episodes: 10000}  # the paper's M for Humanoid
+  algo_overrides:  # the paper's budget, M episodes, where it decides a claim (cap 2M; docs/reference.md)
+    ours:
+      reacher: {max_interactions: 2000000}
+      hopper: {max_interactions: 2000000}
+      walker2d: {max_interactions: 2000000}
+      ant: {max_interactions: 2000000}
+      humanoid: {max_interactions: 2000000}
+    ours_nossf:
+      ant: {max_interactions: 2000000}
+      humanoid: {max_interactions: 2000000}
 bc:
   policy_hidden: [100, 100]
   leaky_slope: 0.01

@@ -297,12 +297,13 @@ def max_interactions(cfg: dict) -> int:
 
 def build_agent(cfgs: Sequence[dict], dataset: Dataset) -> DPIG:
     """The fresh networks, optimisers and buffers of the runs ``cfgs`` (run configs that may differ
-    in algo, seed and dpig.obs_norm only); a checkpoint's state loads into them."""
+    in algo, seed, dpig.obs_norm and budget only); a checkpoint's state loads into them. The replay
+    buffers hold the longest member's run (or buffer_size)."""
     expert_states, expert_actions = dataset.states_actions()
     cfg = cfgs[0]
     d = cfg["dpig"]
     members = [Member(c["algo"], c["seed"], c["dpig"]["obs_norm"]) for c in cfgs]
     stats = [input_stats(m.obs_norm, dataset, cfg["episode_constant"]) for m in members]
     return DPIG(d, members, cfg["task"], expert_states, expert_actions,
-                min(d["buffer_size"], max_interactions(cfg)), torch.device(cfg["device"]),
+                min(d["buffer_size"], max(max_interactions(c) for c in cfgs)), torch.device(cfg["device"]),
                 cfg.get("precision", "float32"), stats=stats)

@@ -21,11 +21,14 @@ from algos.methods.dpig.algorithm import STAT_NAMES, build_agent, max_interactio
 
 AVERAGED_POLICY = "policy_avg.pt"
 AVG_COLUMNS = ("return_mean_avg", "prr_avg")  # the averaged policy's evaluation (dpig.policy_avg_decay)
+# What ended the run, on its last row only (empty on the others): it completed M episodes ("episodes")
+# or reached max_interactions first ("max_interactions")
+ENDED_BY = "ended_by"
 
 
 def extra_columns(d: dict) -> tuple[str, ...]:
     """The ``log.csv`` columns of a run with ``dpig`` section ``d`` after the common ones."""
-    return (*(AVG_COLUMNS if d.get("policy_avg_decay") else ()), *STAT_NAMES)
+    return (*(AVG_COLUMNS if d.get("policy_avg_decay") else ()), *STAT_NAMES, ENDED_BY)
 
 
 @dataclass
@@ -45,9 +48,15 @@ class MemberRun:
     def cfg(self) -> dict:
         return self.ctx.cfg
 
+    def ended_by(self) -> str:
+        """"episodes" once the run has completed M episodes, else "max_interactions" once it has
+        reached its cap, else "" (it goes on)."""
+        if self.counters["episodes"] >= self.cfg["dpig"]["episodes"]:
+            return "episodes"
+        return "max_interactions" if self.counters["interactions"] >= max_interactions(self.cfg) else ""
+
     def done(self) -> bool:
-        return (self.counters["episodes"] >= self.cfg["dpig"]["episodes"]
-                or self.counters["interactions"] >= max_interactions(self.cfg))
+        return bool(self.ended_by())
 
     def diverged(self, what: str) -> str:
         return (f"{self.ctx.tag}: non-finite {what} at interaction {self.counters['interactions']} "
@@ -91,7 +100,7 @@ def train_batch(cfgs: Sequence[dict], run_dirs: Sequence[Path], dataset: Dataset
 
     def log_row(k: int, r: MemberRun) -> None:
         means = (stats_sum[k] / r.stats_n).tolist() if r.stats_n else [float("nan")] * len(STAT_NAMES)
-        extra = dict(zip(STAT_NAMES, means))
+        extra = {**dict(zip(STAT_NAMES, means)), ENDED_BY: ""}
         if agent.avg_decay:  # the same episodes as the policy's
             mean = float(np.mean(r.ctx.evaluate(agent.averaged_policy(k, r.counters["updates"]), device)))
             extra.update(return_mean_avg=mean, prr_avg=prr(mean, performance))
@@ -106,6 +115,7 @@ def train_batch(cfgs: Sequence[dict], run_dirs: Sequence[Path], dataset: Dataset
     def finish(k: int, r: MemberRun) -> None:
         if r.ctx.log.rows[-1]["interactions"] != r.counters["interactions"]:
             log_row(k, r)
+        r.ctx.log.rows[-1][ENDED_BY] = r.ended_by()
         save_deterministic_policy(r.ctx.run_dir / "policy.pt", agent.acting_policy(k), d["policy_hidden"],
                                   d["leaky_slope"])
         if agent.avg_decay:
