@@ -36,13 +36,23 @@ def cmd_expert(args) -> None:
     train_expert(args.task, args.out or Path("experts") / args.task, settings, args.seed, args.threads)
 
 
+def _refuse_overwrite(path: Path, force: bool) -> None:
+    """Refuse to replace an existing output (a committed expert's performance.json or dataset: the runs
+    and their PRR read it, and one written again on another kind of CPU differs) unless --force."""
+    if path.exists() and not force:
+        raise ConfigError(f"{path} exists (the committed one is what the runs read); write elsewhere with "
+                          "--out, or replace it with --force")
+
+
 def cmd_evaluate_expert(args) -> None:
     from algos.data.experts import evaluate_expert, evaluation_settings
 
     ev = evaluation_settings(args.settings)
     ev["episodes"] = args.episodes or _preset_experts(args).get("episodes", ev["episodes"])
     _threads(args)
-    perf = evaluate_expert(args.task, args.out or Path("experts") / args.task, ev["episodes"],
+    out = args.out or Path("experts") / args.task
+    _refuse_overwrite(out / "performance.json", args.force)
+    perf = evaluate_expert(args.task, out, ev["episodes"],
                            ev["expert_seed"], ev["random_seed"], ev["deterministic"])
     print(f"[evaluate {args.task}] expert {perf['expert']['mean']:.2f} +- {perf['expert']['std']:.2f}"
           f"  random {perf['random']['mean']:.2f} +- {perf['random']['std']:.2f}"
@@ -58,6 +68,7 @@ def cmd_demos(args) -> None:
     _threads(args)
     expert_dir = Path(args.expert or Path("experts") / args.task)
     out = Path(args.out or dataset_file(expert_dir, args.mode))
+    _refuse_overwrite(out, args.force)
     deterministic = ev["deterministic"] if args.mode == "deterministic" else False
     sample_dataset(args.task, expert_dir, out, args.n, ev["dataset_seed"], deterministic)
     print(f"[demos {args.task}] wrote {out}")
@@ -80,10 +91,23 @@ def member_dirs(out: Path | None, members: list[tuple[str, int]]) -> list[Path |
     return [out / algo / f"seed{seed}" if out else None for algo, seed in members]
 
 
+def seed_list(text: str) -> list[int]:
+    """``--seed`` of ``run``: a non-negative integer or a comma-separated list of them (argparse names
+    the option in its error, and nothing is written)."""
+    try:
+        seeds = [int(part) for part in text.split(",")]
+    except ValueError:
+        seeds = []
+    if not seeds or min(seeds) < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer or a comma-separated list of them "
+                                         f"(e.g. 0,1,2), got {text!r}")
+    return seeds
+
+
 def cmd_run(args) -> None:
     from algos.harness.run import run_batch
 
-    algos, seeds = args.algo.split(","), [int(s) for s in args.seed.split(",")]
+    algos, seeds = args.algo.split(","), args.seed
     members = [(algo, seed) for algo in algos for seed in seeds]
     run_batch(members, args.task, args.ds, args.preset, member_dirs(args.out, members), threads=args.threads,
               overrides=args.set, experts_root=args.experts)
@@ -208,6 +232,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("evaluate-expert", help="write performance.json (expert and random returns)")
     common(p, "expert directory (default experts/<task>)")
     p.add_argument("--episodes", type=int, default=None, help="override the number of episodes")
+    p.add_argument("--force", action="store_true", help="replace an existing performance.json")
     p.set_defaults(func=cmd_evaluate_expert)
 
     p = sub.add_parser("demos", help="sample the expert dataset (largest size; smaller ones nest)")
@@ -217,6 +242,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the expert's mean action (default, the paper's reading) or actions sampled "
                         "from its TRPO policy, as openai/imitation's pipeline samples them")
     p.add_argument("--n", type=int, default=None, help="trajectories (default: the task's largest ds)")
+    p.add_argument("--force", action="store_true", help="replace an existing dataset file")
     p.set_defaults(func=cmd_demos)
 
     p = sub.add_parser("export-minari", help="write a task's expert dataset as a local Minari dataset",
@@ -242,7 +268,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "Ours-family methods, e.g. ours,ours_nossf,ours_int")
     p.add_argument("--task", required=True, choices=list(TASKS))
     p.add_argument("--ds", type=int, required=True, help="number of expert trajectories")
-    p.add_argument("--seed", default="0", help="seed, or a comma-separated list for a batch (e.g. 0,1,2)")
+    p.add_argument("--seed", type=seed_list, default=[0],
+                   help="seed, or a comma-separated list for a batch (e.g. 0,1,2)")
     p.add_argument("--preset", default=default, help=f"config preset (config/presets/<name>.yaml; default {default}, "
                                                      "config/config.yaml's)")
     p.add_argument("--out", type=Path, default=None,

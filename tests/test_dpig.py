@@ -265,8 +265,8 @@ def test_training_and_evaluation_use_the_run_float_mode(experts_root, tmp_path, 
     seen = []
     monkeypatch.setattr(algos.methods.dpig, "train_batch", lambda *args: seen.append(_flushes_denormals()))
     _run(experts_root, tmp_path, "b", extra=[f"common.flush_denormal={str(flush).lower()}"])
-    monkeypatch.setattr(algos.harness.run, "rollout_episodes",
-                        lambda *args: seen.append(_flushes_denormals()) or [Episode(0.0, 1, False, 0.0)])
+    monkeypatch.setattr(algos.methods.dpig, "rollout_stacked",
+                        lambda *args: seen.append(_flushes_denormals()) or [[Episode(0.0, 1, False, 0.0)]])
     algos.harness.run.evaluate_run(out)
     assert seen == [flush, flush] and not _flushes_denormals()
 

@@ -123,3 +123,29 @@ def test_a_stopped_cell_must_be_a_cell_of_the_grid():
                         "x.yaml")
     with pytest.raises(ConfigError, match="stopped.0: 'why' is a required property"):
         validate_preset({**preset, "stopped": [{"task": "humanoid", "ds": 80, "algo": "dac"}]}, "x.yaml")
+
+
+@pytest.mark.parametrize("seed", ["-1", "abc", "0,,1", ""])
+def test_a_bad_seed_on_the_command_line_names_the_option_and_writes_nothing(seed, tmp_path, capsys):
+    from algos.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["run", "--algo", "ours", "--task", "reacher", "--ds", "4", "--seed", seed, "--out", str(tmp_path / "run")])
+    assert "argument --seed: expected a non-negative integer" in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize("command", [["evaluate-expert", "--task", "reacher"], ["demos", "--task", "reacher"]])
+def test_a_committed_expert_output_is_not_overwritten_without_force(command, tmp_path, capsys):
+    """The README's examples write no committed file: an existing performance.json or dataset is
+    refused with what to do instead, and left as it was."""
+    from algos.cli import main
+
+    expert = tmp_path / "reacher"
+    expert.mkdir()
+    target = expert / ("performance.json" if command[0] == "evaluate-expert" else "demos.npz")
+    target.write_text("committed")
+    where = ["--out", str(expert)] if command[0] == "evaluate-expert" else ["--out", str(target)]
+    assert main([*command, *where]) != 0
+    assert "exists (the committed one is what the runs read)" in capsys.readouterr().err
+    assert target.read_text() == "committed"

@@ -210,8 +210,9 @@ def test_a_fresh_clone_keeps_the_committed_files_byte_for_byte(tmp_path):
     assert again.returncode == 0 and "figure1" in again.stdout + again.stderr, again.stderr[-3000:]
     assert status() == "", "rendering the committed runs again changed these files"
     # a run missing behind committed reports (a grid still being trained) is trained again by the
-    # report's target, not taken for done because the figure exists; the dataset it needs is sampled
-    # (a clone has none), and the finished runs that read that dataset are not trained again
+    # report's target, not taken for done because the figure exists; the dataset it needs is the
+    # committed one, read as it is (not sampled again), and the finished runs that read it are not
+    # trained again
     preset = load_preset(default_preset())
     task = preset["tasks"][0]
     run = f"results/{preset['name']}/{task}/ds{preset['ds'][task][0]}/bc/seed{preset['seeds'][0]}/log.csv"
@@ -219,7 +220,7 @@ def test_a_fresh_clone_keeps_the_committed_files_byte_for_byte(tmp_path):
     missing = _snakemake(clone, "-n", "figure1")
     assert missing.returncode == 0 and "Nothing to be done" not in missing.stdout + missing.stderr
     assert run in missing.stdout + missing.stderr
-    assert _job_counts(missing.stdout + missing.stderr) == {"demos": 1, "run": 1, "figure1": 1}
+    assert _job_counts(missing.stdout + missing.stderr) == {"run": 1, "figure1": 1}
 
 
 def test_what_the_workflow_imports_does_not_load_torch():

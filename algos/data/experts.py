@@ -271,6 +271,34 @@ def rollout_episodes(task: str, act, episodes: int, seed: int) -> list[Episode]:
     return out
 
 
+def rollout_stacked(task: str, act, policies: int, episodes: int, seed: int) -> list[list[Episode]]:
+    """``episodes`` episodes of each of ``policies`` policies, all stepped together: ``act`` maps the
+    observations (policies, episodes, obs_dim), float32, to the actions (policies, episodes, act_dim),
+    one call per step for all of them; episode i of every policy is reset with seed + i, as in
+    ``rollout_episodes``. An episode that has ended keeps its last observation in ``act``'s input
+    (its action is not used), so each call sees the same shape. Returns each policy's episodes."""
+    envs = [[make_env(task) for _ in range(episodes)] for _ in range(policies)]
+    low, high = envs[0][0].action_space.low, envs[0][0].action_space.high
+    obs = np.stack([[env.reset(seed=seed + i)[0] for i, env in enumerate(row)] for row in envs])
+    totals = [[0.0] * episodes for _ in range(policies)]
+    actions = [[[] for _ in range(episodes)] for _ in range(policies)]
+    ended = np.zeros((policies, episodes), dtype=bool)
+    terminated = np.zeros((policies, episodes), dtype=bool)
+    while not ended.all():
+        acts = act(obs.astype(np.float32))
+        for p, i in zip(*np.nonzero(~ended)):
+            actions[p][i].append(acts[p, i])
+            obs[p, i], reward, terminated[p, i], truncated, _ = envs[p][i].step(acts[p, i])
+            totals[p][i] += float(reward)
+            ended[p, i] = terminated[p, i] or truncated
+    for row in envs:
+        for env in row:
+            env.close()
+    return [[Episode(totals[p][i], len(actions[p][i]), bool(terminated[p, i]),
+                     at_bound_fraction(np.array(actions[p][i]), low, high)) for i in range(episodes)]
+            for p in range(policies)]
+
+
 def rollout_returns(task: str, act, episodes: int, seed: int) -> list[float]:
     """Returns of ``rollout_episodes``."""
     return [episode.ret for episode in rollout_episodes(task, act, episodes, seed)]

@@ -93,6 +93,12 @@ def save_deterministic_policy(path: Path, acting: nn.Sequential, hidden: Sequenc
 
 def load_deterministic_policy(run_dir: Path, cfg: dict | None = None):
     """obs -> action (NumPy) of the ``policy.pt`` that a DPIG or BC run wrote, as evaluation acts."""
+    return module_actor(load_acting(run_dir, cfg))
+
+
+def load_acting(run_dir: Path, cfg: dict | None = None) -> nn.Sequential:
+    """The ``ObsNormalizer`` + ``DeterministicPolicy`` of the ``policy.pt`` that a DPIG or BC run
+    wrote, in eval mode, its products in the run's precision."""
     saved = torch.load(run_dir / "policy.pt", weights_only=False)
     obs_dim, act_dim = saved["obs_dim"], saved["act_dim"]
     placeholder = np.zeros(act_dim, dtype=np.float32)  # the state dict holds the normaliser and the bounds
@@ -101,7 +107,7 @@ def load_deterministic_policy(run_dir: Path, cfg: dict | None = None):
                                                placeholder, placeholder))
     acting.load_state_dict(saved["policy"])
     precision = (cfg or {}).get("precision", "float32")
-    return module_actor(lowp_products(acting, PRODUCTS[precision]).eval())
+    return lowp_products(acting, PRODUCTS[precision]).eval()
 
 
 def module_actor(policy: nn.Module, device: torch.device | None = None):

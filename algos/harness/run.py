@@ -218,8 +218,12 @@ def evaluate_run(out: Path, episodes: int | None = None, seed: int | None = None
     """
     act, cfg = load_policy(out)
     episodes, seed = episodes or cfg["eval_episodes"], cfg["eval_seed"] if seed is None else seed
+    module = importlib.import_module(METHODS[cfg["algo"]].module)
     with float_mode(cfg.get("flush_denormal", False)):  # runs from before the setting kept denormals
-        played = rollout_episodes(cfg["task"], act, episodes, seed)
+        if hasattr(module, "rollout_policy"):  # a method that evaluates its own way (the Ours family)
+            played = module.rollout_policy(Path(out), cfg, episodes, seed)
+        else:
+            played = rollout_episodes(cfg["task"], act, episodes, seed)
     performance = read_performance(Path(cfg["experts_root"]) / cfg["task"])
     last = pd.read_csv(Path(out) / "log.csv").iloc[-1]
     returns = [e.ret for e in played]

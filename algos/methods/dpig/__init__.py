@@ -22,13 +22,27 @@ all members. Each member keeps its own random streams, replay buffer, environmen
 checkpoint, so member k computes what a single run with its seed computes.
 """
 
-from algos.harness.networks import load_deterministic_policy
+from pathlib import Path
+
+from algos.data.experts import Episode, rollout_stacked
+from algos.harness.networks import load_acting, load_deterministic_policy
+from algos.harness.precision import PRODUCTS
 from algos.methods.dpig.algorithm import DPIG, STAT_NAMES, Member, build_agent, max_interactions
 from algos.methods.dpig.batch import AVERAGED_POLICY, MemberRun, extra_columns, train_batch
 from algos.methods.dpig.optim import FAST, RMSprop, TFRMSprop
-from algos.methods.dpig.stacked import StackedMLP, StackedPolicy
+from algos.methods.dpig.stacked import StackedMLP, StackedPolicy, stacked_actor
 
 load_policy = load_deterministic_policy  # (run_dir, cfg) -> obs -> action of policy.pt
+
+
+def rollout_policy(run_dir: Path, cfg: dict, episodes: int, seed: int) -> list[Episode]:
+    """Episodes of the run's ``policy.pt`` stepped together, as its training evaluated it (so a run's
+    last log row is replayed exactly on the kind of CPU that trained it)."""
+    act = stacked_actor([load_acting(run_dir, cfg)], cfg["dpig"]["leaky_slope"],
+                        PRODUCTS[cfg.get("precision", "float32")])
+    return rollout_stacked(cfg["task"], act, 1, episodes, seed)[0]
+
+
 __all__ = ["AVERAGED_POLICY", "DPIG", "FAST", "STAT_NAMES", "Member", "MemberRun", "RMSprop", "StackedMLP",
            "StackedPolicy", "TFRMSprop", "build_agent", "extra_columns", "load_policy", "max_interactions",
-           "train_batch"]
+           "rollout_policy", "stacked_actor", "train_batch"]

@@ -15,9 +15,11 @@ from algos.core.errors import TrainingDiverged
 from algos.core.performance import prr
 from algos.core.tasks import get_task, make_env
 from algos.data.datasets import Dataset
+from algos.data.experts import rollout_stacked
 from algos.harness.context import TRAIN_SEED_OFFSET, RunContext, rng_state, set_rng_state
 from algos.harness.networks import save_deterministic_policy
-from algos.methods.dpig.algorithm import STAT_NAMES, build_agent, max_interactions
+from algos.methods.dpig.algorithm import DPIG, STAT_NAMES, build_agent, max_interactions
+from algos.methods.dpig.stacked import stacked_actor
 
 AVERAGED_POLICY = "policy_avg.pt"
 AVG_COLUMNS = ("return_mean_avg", "prr_avg")  # the averaged policy's evaluation (dpig.policy_avg_decay)
@@ -63,6 +65,16 @@ class MemberRun:
                 f"(update {self.counters['updates']}); last good checkpoint {self.ctx.checkpoint_path}")
 
 
+def evaluate_policies(agent: DPIG, k: int, updates: int, cfg: dict) -> list[list[float]]:
+    """Returns of member k's evaluation episodes (``eval_episodes``, seeds from ``eval_seed``): its
+    policy's, and its averaged policy's where it has one, their episodes stepped together."""
+    acting = [agent.acting_policy(k)] + ([agent.averaged_policy(k, updates)] if agent.avg_decay else [])
+    with torch.no_grad():
+        act = stacked_actor([a.eval() for a in acting], cfg["dpig"]["leaky_slope"], agent.products)
+    played = rollout_stacked(cfg["task"], act, len(acting), cfg["eval_episodes"], cfg["eval_seed"])
+    return [[e.ret for e in episodes] for episodes in played]
+
+
 def start_clocks(runs: Sequence[MemberRun]) -> None:
     for r in runs:
         r.ctx.clock.start()
@@ -101,10 +113,11 @@ def train_batch(cfgs: Sequence[dict], run_dirs: Sequence[Path], dataset: Dataset
     def log_row(k: int, r: MemberRun) -> None:
         means = (stats_sum[k] / r.stats_n).tolist() if r.stats_n else [float("nan")] * len(STAT_NAMES)
         extra = {**dict(zip(STAT_NAMES, means)), ENDED_BY: ""}
-        if agent.avg_decay:  # the same episodes as the policy's
-            mean = float(np.mean(r.ctx.evaluate(agent.averaged_policy(k, r.counters["updates"]), device)))
+        returns, *averaged = evaluate_policies(agent, k, r.counters["updates"], r.cfg)
+        if averaged:  # the same episodes as the policy's
+            mean = float(np.mean(averaged[0]))
             extra.update(return_mean_avg=mean, prr_avg=prr(mean, performance))
-        r.ctx.log_row(r.counters, r.ctx.evaluate(agent.acting_policy(k), device), **extra)
+        r.ctx.log_row(r.counters, returns, **extra)
         stats_sum[k], r.stats_n = 0.0, 0
 
     def checkpoint(k: int, r: MemberRun) -> None:

@@ -193,6 +193,25 @@ def _leaky_relu_backward_(grad: torch.Tensor, output: torch.Tensor, slope: float
         FAST["leaky_relu_backward"](grad, output, slope, True, grad_input=grad)
 
 
+def stacked_actor(acting: Sequence[nn.Sequential], leaky_slope: float, products: torch.dtype = torch.float32):
+    """(P, E, obs_dim) raw observations -> (P, E, act_dim) actions of P acting policies (each an
+    ``ObsNormalizer`` and a ``DeterministicPolicy``, as ``DPIG.acting_policy``) in one pass on the CPU,
+    NumPy in and out: evaluation steps the episodes of all of them together
+    (``algos.data.experts.rollout_stacked``). Policy p's actions have the same bits whatever the
+    other policies and P (``_bmm``, ``per_member``)."""
+    mean = torch.stack([a[0].mean.cpu() for a in acting])[:, None]
+    std = torch.stack([a[0].std.cpu() for a in acting])[:, None]
+    net = StackedMLP([copy.deepcopy(a[1].net).cpu() for a in acting], leaky_slope, products)
+    center, scale = acting[0][1].act_center.cpu(), acting[0][1].act_scale.cpu()
+
+    @torch.no_grad()
+    def act(obs: np.ndarray) -> np.ndarray:
+        x = (torch.as_tensor(obs, dtype=torch.float32) - mean) / std
+        return (center + scale * per_member(torch.tanh, net(x))).numpy()
+
+    return act
+
+
 class StackedPolicy(BoundedPolicy):
     """K DPNs of one shape: states (K, rows, obs_dim) -> actions (K, rows, act_dim)."""
 
