@@ -337,6 +337,26 @@ def test_missing_inputs_and_changed_config_are_clear_errors(experts_root, tmp_pa
         _run(experts_root, tmp_path, "y", extra=["dpig.lr=0.5"])
 
 
+def test_a_resume_under_another_rule_for_per_episode_coordinates_is_refused_only_where_it_changes_inputs(
+        experts_root, tmp_path):
+    """Reacher's goal is constant within each trajectory, so common.episode_constant changes its inputs
+    and a resume under another value is refused; Hopper has no such coordinate, and resumes."""
+    from algos.core.errors import ConfigError
+
+    for task, refused in (("reacher", True), ("hopper", False)):
+        out = run("ours", task, 4, 0, "smoke", tmp_path / task, overrides=["dpig.max_interactions=100"],
+                  experts_root=experts_root)
+        (out / "log.csv").unlink()
+        again = lambda: run("ours", task, 4, 0, "smoke", out, experts_root=experts_root,  # noqa: E731
+                            overrides=["dpig.max_interactions=100", "common.episode_constant=reset"])
+        if refused:
+            with pytest.raises(ConfigError, match=r"differing keys: \['episode_constant'\]"):
+                again()
+        else:
+            again()
+            assert yaml.safe_load((out / "config.yaml").read_text())["episode_constant"] == "reset"
+
+
 def test_a_resume_on_another_dataset_is_refused(experts_root, tmp_path):
     """A run records its dataset's sha256; resumed after the dataset was sampled again with other bytes
     (as on another kind of CPU) it stops with an error naming the recorded hash; a config.yaml written

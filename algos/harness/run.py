@@ -23,6 +23,7 @@ from algos.core.files import atomic_write_text, dataset_file, run_dir
 from algos.core.performance import prr, read_performance
 from algos.core.registry import METHODS
 from algos.data.datasets import dataset_sha256, load_dataset
+from algos.data.inputs import coordinate_kinds
 from algos.data.experts import rollout_episodes
 # common.demos: minari:<id>, a local Minari dataset
 from algos.data.minari_io import PREFIX as MINARI, load_minari, minari_hash
@@ -64,9 +65,10 @@ def _check_same_config(path: Path, cfg: dict) -> None:
                           f"the {cfg['demos']} dataset of {cfg['task']} now there ({cfg['demos_sha256']}); one "
                           f"sampled on another kind of CPU differs (docs/reference.md). Put the run's dataset "
                           f"back, or remove the run directory to start it again")
-    strip = lambda c: {k: v for k, v in c.items() if k not in NOT_COMPARED}  # noqa: E731
-    if strip(old) != strip(cfg):
-        changed = sorted(k for k in set(old) | set(cfg) if k not in NOT_COMPARED and old.get(k) != cfg.get(k))
+    changed = sorted(k for k in set(old) | set(cfg) if k not in NOT_COMPARED and old.get(k) != cfg.get(k))
+    if changed == ["episode_constant"] and not (coordinate_kinds(run_dataset(cfg)) == "per_episode").any():
+        return  # the rule for per-episode coordinates changes no input of a dataset without them
+    if changed:
         raise ConfigError(f"{path} was written with other settings (differing keys: {changed}); "
                           f"remove the run directory to start it again")
 
