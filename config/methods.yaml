@@ -17,4 +17,4 @@ bc: {display: BC, section: bc, module: algos.methods.bc, color: tab:gray}
 bc_stochastic: {display: BC (stochastic demos), section: bc, module: algos.methods.bc, color: tab:olive, demos: stochastic}
 gail: {display: GAIL, section: gail, module: algos.methods.gail, color: tab:blue}
 mgail: {display: MGAIL, section: mgail, module: algos.methods.mgail, color: tab:green}
-dac: {display: DAC, section: dac, module: algos.methods.dac, color: tab:brown, beyond_paper: true}
+dac: {display: DAC, section: dac, module: algos.methods.dac, color: tab:cyan, beyond_paper: true}

@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 
 from algos.analysis.runs import load_runs, method_label
-from algos.core.config import load_preset
+from algos.core.config import load_preset, report_paths
 from algos.core.registry import METHODS
 from algos.core.tasks import get_task
 
@@ -56,12 +56,11 @@ def curve_panel(ax, runs: pd.DataFrame, algos: list[str]) -> bool:
             continue
         if (sub.interactions == 0).all():  # an offline method (BC): its final PRR as a level line
             final = sub.groupby("seed").prr.last()
-            ax.axhline(final.mean(), color=COLORS[algo], ls="--", label=f"{method_label(algo)} (n={len(final)})")
+            ax.axhline(final.mean(), color=COLORS[algo], ls="--", label=method_label(algo))
             means.append(final.mean())
             continue
         stats = seed_stats(sub[sub.interactions > 0])
-        label = f"{method_label(algo)} (n={sub.seed.nunique()})"
-        ax.plot(stats.index, stats["mean"], color=COLORS[algo], label=label)
+        ax.plot(stats.index, stats["mean"], color=COLORS[algo], label=method_label(algo))
         ax.fill_between(stats.index, stats["min"], stats["max"], color=COLORS[algo], alpha=0.2)
         means += list(stats["mean"])
         online = True
@@ -97,9 +96,9 @@ def curve_figure(preset: str, out_stem: Path, algos: list[str], tasks: list[str]
     runs = load_runs(preset, algos, tasks)
     tasks = [t for t in (tasks or cfg["tasks"]) if t in set(runs.task)]
     ncols = max(len(cfg["ds"][t]) for t in tasks)
-    # each panel's legend stands to its right, off the curves
-    fig, axes = plt.subplots(len(tasks), ncols, figsize=(5.4 * ncols, 2.8 * len(tasks)), squeeze=False)
-    offline_only, spans = [], []
+    height = 2.6 * len(tasks)
+    fig, axes = plt.subplots(len(tasks), ncols, figsize=(4.6 * ncols + 1.0, height), squeeze=False)
+    offline_only, spans, legend = [], [], {}
     for r, task in enumerate(tasks):
         for c in range(ncols):
             ax = axes[r][c]
@@ -114,19 +113,23 @@ def curve_figure(preset: str, out_stem: Path, algos: list[str], tasks: list[str]
             ax.set_title(f"{get_task(task).env_id}, ds = {ds}", fontsize=9)
             ax.set_xlabel("interactions")
             ax.set_ylabel("PRR")
-            ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+            handles, labels = ax.get_legend_handles_labels()
+            legend.update({label: handle for handle, label in zip(handles, labels) if label not in legend})
+            n = runs[(runs.task == task) & (runs.ds == ds)].groupby("algo").seed.nunique()
             print(f"[report] {out_stem.name}: {get_task(task).env_id}, ds = {ds}: "
-                  + ", ".join(ax.get_legend_handles_labels()[1]))
+                  + ", ".join(f"{method_label(a)} (n={k})" for a, k in n.items()))
     for ax in offline_only:  # the other panels' interactions, and a word on why there is no curve
         if spans:
             ax.set_xlim(min(low for low, _ in spans), max(high for _, high in spans))
         ax.text(0.5, 0.5, "no online method has a finished run yet", ha="center", va="center", fontsize=7,
                 transform=ax.transAxes)
-    # above the top row, outside what tight_layout arranges (a tall figure's suptitle overlaps the row)
-    fig.text(0.5, 1.0, title, ha="center", va="bottom", fontsize=10)
-    caption = (f"Lines: mean over seeds; bands: min to max over seeds (cut at the axis, which shows every "
-               f"mean; seeds evaluated at other interaction counts are interpolated between their own "
-               f"points); BC (no interactions): its final PRR. {preset_caption(cfg)}")
+    # one legend for the figure, and the title above it, outside what tight_layout arranges
+    fig.legend(list(legend.values()), list(legend), loc="lower center", bbox_to_anchor=(0.5, 1.0),
+               ncol=min(len(legend), 4), fontsize=8, frameon=False)
+    fig.text(0.5, 1.0 + (0.25 + 0.2 * -(-len(legend) // 4)) / height, title, ha="center", va="bottom", fontsize=10)
+    caption = (f"Lines: mean over the seeds (the tables give how many); bands: min to max (cut at the axis); "
+               f"dashed: BC's final PRR (no interactions). Preset {cfg['name']}: its deviations from the paper "
+               f"are listed in {report_paths(preset)[0]}.")
     finish_figure(fig, caption, out_stem)
 
 
