@@ -1,7 +1,7 @@
 name: laptop
 description: Reacher and Hopper, ds 4 and 25, 3 seeds, on a 2-core laptop with the shipped experts.
 deviations:
-  - "inputs standardised by the expert data's mean and std (obs_norm: expert) for Ours, its ablations and BC: the paper does not say how inputs are scaled; the study (results/study/study.md) measured that it decides the result; GAIL's own pipeline (Ho & Ermon) standardises by the expert data"
+  - "inputs standardised by the expert data's mean and std (obs_norm: expert; Reacher's goal, constant within each trajectory, scaled by its std over the trajectories: common.episode_constant: data, the rule its committed runs were trained under; the default preset centres it instead, results/notes/episode_constant/report.md) for Ours, its ablations and BC: the paper does not say how inputs are scaled; the study (results/study/study.md) measured that it decides the result; GAIL's own pipeline (Ho & Ermon) standardises by the expert data"
   - "beyond the paper: an averaged policy (moving average of the policy's weights, decay 0.9999 per update) evaluated beside each Ours-family evaluation (return_mean_avg, prr_avg); the figures draw the paper's policy"
   - "Gymnasium -v5 tasks instead of Gym -v1 (observation sizes differ for Reacher)"
   - "leaky ReLU slope 0.01 (not given in the paper); biases initialised to zero, weights Xavier uniform"

@@ -5,7 +5,7 @@ description: >-
   (Hopper, Figure 2), 3 seeds, with inputs standardised by the expert data.
 deviations:
   - "Gymnasium -v5 tasks instead of Gym -v1 (observation sizes differ for Reacher, Ant, Humanoid)"
-  - "inputs standardised by the expert data's mean and std (obs_norm: expert; a coordinate that is constant in the expert data, as the contact forces Ant's expert never makes, is centred and not scaled) for Ours, its ablations and BC: the paper does not say how inputs are scaled; the study (results/study/study.md) measured that it decides the result; GAIL's own pipeline (Ho & Ermon) standardises by the expert data"
+  - "inputs standardised by the expert data's mean and std (obs_norm: expert; a coordinate that is constant in the expert data, as the contact forces Ant's expert never makes, is centred and not scaled, and so is one constant within each trajectory, as Reacher's goal: common.episode_constant: centre, chosen by results/notes/episode_constant/report.md) for Ours, its ablations and BC: the paper does not say how inputs are scaled; the study (results/study/study.md) measured that it decides the result; GAIL's own pipeline (Ho & Ermon) standardises by the expert data"
   - "beyond the paper: an averaged policy (moving average of the policy's weights, decay 0.9999 per update) evaluated beside each Ours-family evaluation (return_mean_avg, prr_avg); the figures draw the paper's policy"
   - "leaky ReLU slope 0.01 (not given in the paper); biases initialised to zero, weights Xavier uniform"
   - "PyTorch RMSProp (mean square starts at 0, eps outside the root) instead of TensorFlow's"
@@ -44,7 +44,7 @@ common:
   flush_denormal: true
   precision: float32
   demos: deterministic
-  episode_constant: data
+  episode_constant: centre  # results/notes/episode_constant/report.md
 dpig:
   policy_hidden: [100, 100]
   reward_hidden: [256, 256]
