@@ -92,7 +92,7 @@ def test_comparison_puts_dac_beside_the_other_presets_methods(tmp_path, monkeypa
 
 
 def _log_run(root, task, algo, seed, prr, prr_avg=None, every=5000, preset="six_tasks", name="log.csv",
-             overrides=()):
+             overrides=(), episode_length=50):
     """A run's log (``name``) of PRR values ``prr`` every ``every`` interactions, and its config.yaml
     (the preset's settings with ``overrides``)."""
     from algos.core.config import run_config
@@ -102,7 +102,8 @@ def _log_run(root, task, algo, seed, prr, prr_avg=None, every=5000, preset="six_
     out.mkdir(parents=True, exist_ok=True)
     config = run_config(preset, algo, task, ds, seed, overrides)
     (out / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
-    log = {"interactions": [i * every for i in range(len(prr))], "prr": prr, "return_mean": prr,
+    log = {"interactions": [i * every for i in range(len(prr))],
+           "episodes": [i * every // episode_length for i in range(len(prr))], "prr": prr, "return_mean": prr,
            "cpu_time_s": [float(i) for i in range(len(prr))]}
     if prr_avg is not None:
         log.update(prr_avg=prr_avg, return_mean_avg=prr_avg)
@@ -133,7 +134,11 @@ def test_run_status_lists_finished_partial_and_missing_runs(tmp_path, monkeypatc
     _log_run(tmp_path, "reacher", "ours", 0, [0.0, 0.9], overrides=["dpig.max_interactions=20000"])
     _log_run(tmp_path, "reacher", "ours", 1, [0.0, 0.5, 0.7], name="partial_log.csv")
     _log_run(tmp_path, "reacher", "ours_int", 0, [0.0, 0.9])
+    # a run capped below the preset's budget now, which completed its M episodes first, is at that budget
+    _log_run(tmp_path, "hopper", "ours", 0, [0.0, 0.5, 0.9], every=100_000, episode_length=100,
+             overrides=["dpig.max_interactions=300000"])
     status = run_status("six_tasks").set_index(["task", "method"])
+    assert status.loc[("hopper", "Ours"), "older budget"] == "-"
     assert status.loc[("reacher", "Ours")].to_dict() == {"ds": 4, "finished": 1, "partial": "seed 1 to 10,000",
                                                          "to run": "seed 2", "older budget": "seed 0 at 20,000 interactions",
                                                          "stopped": "-"}
@@ -143,7 +148,7 @@ def test_run_status_lists_finished_partial_and_missing_runs(tmp_path, monkeypatc
     why = stopped_cells(load_preset("six_tasks"))[("humanoid", 80, "dac")]
     assert status.loc[("humanoid", "DAC (beyond the paper)"), "stopped"] == why
     text = run_status_markdown("six_tasks")
-    assert text.startswith("2 runs are finished")
+    assert text.startswith("3 runs are finished")
     older, text = text.split("Still to finish")
     assert "| reacher | 4 | Ours | seed 0 at 20,000 interactions |" in older and "Ours\\int" not in older
     todo, stopped = text.split("Stopped before their budget")

@@ -296,8 +296,9 @@ BUDGET_KEYS = ("max_interactions", "episodes")  # an Ours-family run's budget (d
 
 
 def _older_budget(preset: str, path: Path, algo: str, task: str, ds: int, seed: int) -> str:
-    """For a finished Ours-family run trained to another budget than the preset's now: that budget
-    ("300,000 interactions"); else ""."""
+    """For a finished Ours-family run trained to another budget than the preset's now, and not ended
+    by its M episodes (which the preset's budget would end it at as well): that budget ("300,000
+    interactions"); else ""."""
     from algos.core.config import SECTION, run_config
 
     if SECTION[algo] != "dpig":
@@ -305,6 +306,8 @@ def _older_budget(preset: str, path: Path, algo: str, task: str, ds: int, seed: 
     ran = yaml.safe_load((path / "config.yaml").read_text())["dpig"]
     now = run_config(preset, algo, task, ds, seed)["dpig"]
     if all(ran[key] == now[key] for key in BUDGET_KEYS):
+        return ""
+    if ran["episodes"] == now["episodes"] and pd.read_csv(path / "log.csv").episodes.iloc[-1] >= ran["episodes"]:
         return ""
     return f"{ran['max_interactions']:,} interactions" if ran["max_interactions"] else f"{ran['episodes']:,} episodes"
 
