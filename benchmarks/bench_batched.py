@@ -10,7 +10,7 @@ runs, so their aggregate rate is their interactions over their summed training t
 times the batch and then the single runs; the ratio is the median over rounds of each round's own
 ratio (robust to a shared machine's drift), the rates are the best round's.
 
-    python -m benchmarks.bench_batched [--ks 1,3,9,27] [--widths laptop,paper] [--threads 1,2]
+    python -m benchmarks.bench_batched [--ks 1,3,9] [--widths laptop,paper] [--threads 1]
         [--interactions 300] [--paper-interactions 100] [--singles 3] [--rounds 2] [--device cpu]
         [--precision float32|bfloat16|float32,bfloat16] [--breakdown]
 
@@ -117,9 +117,9 @@ def breakdown(preset: str, k: int, steps: int, device: str) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--ks", default="1,3,9,27", help="batch sizes K")
+    parser.add_argument("--ks", default="1,3,9", help="batch sizes K (27 as well: --ks 1,3,9,27)")
     parser.add_argument("--widths", default="laptop,paper", help="presets whose widths to use")
-    parser.add_argument("--threads", default="1,2", help="torch thread counts")
+    parser.add_argument("--threads", default="1", help="torch thread counts (e.g. 1,2)")
     parser.add_argument("--interactions", type=int, default=300, help="interactions per run (laptop widths)")
     parser.add_argument("--paper-interactions", type=int, default=100, help="interactions per run (paper widths)")
     parser.add_argument("--singles", type=int, default=3, help="single runs timed per K (the batch's first members)")
