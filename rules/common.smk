@@ -109,7 +109,7 @@ def grid(algos, tasks=None):
 
 def dataset_input(dataset, runs):
     """``dataset`` as a training job's input where it exists or one of the job's ``runs`` has no
-    log.csv; else nothing. The small tasks' datasets are committed and read as they are; Humanoid's is
+    log.csv; else nothing. The small tasks' datasets are committed and read as they are; Humanoid's are
     sampled on demand, and Snakemake reruns a job whose input another job writes (ancient() or not):
     on a fresh clone, sampling it for one missing run would otherwise retrain every finished run that
     reads it. Where the dataset exists it stays an input, so that a job run here keeps the set of

@@ -23,8 +23,8 @@ from algos.core.files import atomic_write_text, dataset_file, run_dir
 from algos.core.performance import prr, read_performance
 from algos.core.registry import METHODS
 from algos.data.datasets import dataset_sha256, load_dataset
-from algos.data.inputs import coordinate_kinds
 from algos.data.experts import rollout_episodes
+from algos.data.inputs import coordinate_kinds
 # common.demos: minari:<id>, a local Minari dataset
 from algos.data.minari_io import PREFIX as MINARI, load_minari, minari_hash
 from algos.harness.context import float_mode
@@ -33,7 +33,8 @@ from algos.harness.precision import bfloat16_missing
 # may differ between a run and its resumption: the dataset's hash is checked on its own (configs written
 # before it was recorded have none), and the preset's deviations are words about the settings, not settings
 NOT_COMPARED = ("threads", "batch", "demos_sha256", "deviations")
-LATER_KEYS = {"precision": "float32", "episode_constant": "data"}  # keys added since runs were first written, as those runs had them
+# keys added since runs were first written, as those runs had them
+LATER_KEYS = {"precision": "float32", "episode_constant": "data"}
 # what the members of a batch may differ in: a member whose budget ends first leaves the batch
 BATCH_MAY_DIFFER = ("algo", "seed", "dpig.obs_norm", "dpig.max_interactions", "dpig.episodes")
 # A finished member's log.csv, copied when another member of its batch diverged: Snakemake deletes a
