@@ -34,3 +34,14 @@ def experts_root(tmp_path_factory) -> Path:
     make_tiny_expert(root, "reacher", n_demos=25)
     make_tiny_expert(root, "hopper", n_demos=4)
     return root
+
+
+SLOW_FIXTURES = {"experts_root", "smoke_dag"}  # trained experts and the workflow's smoke run
+
+
+def pytest_collection_modifyitems(items):
+    """The quick tier is ``python -m pytest -m "not slow"``: ``slow`` marks every test that trains the
+    tiny experts or runs the workflow (Snakemake, a fresh clone), and every test of tests/test_workflow.py."""
+    for item in items:
+        if SLOW_FIXTURES & set(item.fixturenames) or item.path.name == "test_workflow.py":
+            item.add_marker(pytest.mark.slow)
