@@ -33,6 +33,7 @@ import torch
 
 from algos.core.config import run_config
 from algos.core.tasks import get_task, make_env
+from algos.data.datasets import Dataset, Trajectory
 from algos.harness.context import float_mode
 from algos.methods.dpig import build_agent, train_batch
 from benchmarks.bench_dpig_update import time_it
@@ -41,13 +42,14 @@ VARIANTS = ("ours", "ours_nossf", "ours_int")
 TASK = "hopper"
 
 
-class SyntheticDataset:
-    """What ``train_batch`` reads of a dataset: 25 trajectories' worth of random state-action pairs."""
-
-    def states_actions(self) -> tuple[np.ndarray, np.ndarray]:
-        spec, rng = get_task(TASK), np.random.default_rng(0)
-        return (rng.normal(size=(25_000, spec.obs_dim)).astype(np.float32),
-                np.tanh(rng.normal(size=(25_000, spec.act_dim))).astype(np.float32))
+def synthetic_dataset():
+    """What ``train_batch`` reads of a dataset: 25 trajectories of 1,000 random state-action pairs (the
+    update's cost does not depend on the data's values)."""
+    spec, rng = get_task(TASK), np.random.default_rng(0)
+    trajectories = tuple(Trajectory(rng.normal(size=(1001, spec.obs_dim)).astype(np.float32),
+                                    np.tanh(rng.normal(size=(1000, spec.act_dim))).astype(np.float32),
+                                    np.zeros(1000, np.float32), False, True) for _ in range(25))
+    return Dataset(TASK, trajectories, {})
 
 
 PERFORMANCE = {"random": {"mean": 0.0}, "expert": {"mean": 1.0}}
@@ -67,7 +69,7 @@ def training_seconds(cfgs: list[dict]) -> float:
         for d in dirs:
             d.mkdir()
         with float_mode(cfgs[0]["flush_denormal"]):
-            train_batch(cfgs, dirs, SyntheticDataset(), PERFORMANCE)
+            train_batch(cfgs, dirs, synthetic_dataset(), PERFORMANCE)
         return float(pd.read_csv(dirs[0] / "log.csv")["wall_time_s"].iloc[-1])
 
 
@@ -89,7 +91,7 @@ def breakdown(preset: str, k: int, steps: int, device: str) -> dict:
     ``act`` (K observations to the device, the policies, the actions back to NumPy) and ``env`` (K
     Hopper steps, resets included)."""
     cfgs = configs(preset, k, steps, device)
-    agent = build_agent(cfgs, SyntheticDataset())
+    agent = build_agent(cfgs, synthetic_dataset())
     spec = get_task(TASK)
     fill = min(1000, agent.buffer.states.shape[1])
     for _ in range(fill):  # a buffer to sample from
