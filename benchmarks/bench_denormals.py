@@ -20,7 +20,7 @@ import torch
 import yaml
 
 from algos.harness.context import float_mode
-from algos.harness.run import run_dataset
+from algos.harness.run import LATER_KEYS, run_dataset
 from algos.methods.dpig import build_agent
 from benchmarks.bench_dpig_update import time_it
 
@@ -33,7 +33,7 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=3, help="interleaved rounds; the best is kept")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    cfg = yaml.safe_load((args.checkpoint.parent / "config.yaml").read_text())
+    cfg = {**LATER_KEYS, **yaml.safe_load((args.checkpoint.parent / "config.yaml").read_text())}
     cfg["device"] = "cpu"
     dataset = run_dataset(cfg)
     agent = build_agent([cfg], dataset)
