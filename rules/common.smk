@@ -5,7 +5,7 @@ import time
 from typing import NamedTuple
 
 from algos.core.config import load_preset, report_paths, runs_on, stopped_cells
-from algos.core.files import CLAIM_SOURCES, dataset_file
+from algos.core.files import CLAIM_SOURCES, dataset_file, run_dir
 from algos.core.registry import METHODS
 from algos.core.tasks import get_task
 
@@ -69,8 +69,10 @@ wildcard_constraints:
     seed=r"\d+",
 
 
-def run_path(task, ds, algo, seed):
-    return f"{RESULTS}/{task}/ds{ds}/{algo}/seed{seed}/log.csv"
+def run_path(task, ds, algo, seed, preset=PRESET):
+    """A run's log.csv (``run_dir``, the one spelling of a run directory); with ``"{task}"``-style
+    arguments, the wildcard pattern of the rules' outputs."""
+    return str(run_dir(preset, task, ds, algo, seed) / "log.csv")
 
 
 # `batch: cell`: one job per (task, ds) trains the cell's Ours-family runs together (rules/runs.smk).

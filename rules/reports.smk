@@ -97,7 +97,7 @@ if "compare_with" in P:
     rule comparison:
         input:
             grid(P["algos"]),
-            [f"results/{OTHER['name']}/{t}/ds{ds}/{a}/seed{s}/log.csv" for t in P["tasks"] if t in OTHER["tasks"]
+            [run_path(t, ds, a, s, OTHER["name"]) for t in P["tasks"] if t in OTHER["tasks"]
              for ds in P["ds"][t] if ds in OTHER["ds"][t] for a in P["compare_with"]["algos"] for s in OTHER["seeds"]],
         output:
             md=f"{RESULTS}/comparison.md",

@@ -9,7 +9,7 @@ rule run:
         demos=lambda w: dataset_input(f"{EXPERTS}/{w.task}/{demos_file(w.algo)}",
                                       [run_path(w.task, w.ds, w.algo, w.seed)]),
     output:
-        ensure(f"{RESULTS}/{{task}}/ds{{ds}}/{{algo}}/seed{{seed}}/log.csv", non_empty=True),
+        ensure(run_path("{task}", "{ds}", "{algo}", "{seed}"), non_empty=True),
     wildcard_constraints:
         algo="|".join(SINGLE_ALGOS),
     params:

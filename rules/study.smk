@@ -14,9 +14,9 @@ rule study_run:
     input:
         perf=f"{EXPERTS}/{{task}}/performance.json",
         demos=lambda w: dataset_input(study_plan.demos_path(P, w.task, w.variant),
-                                      [f"{RESULTS}/{w.task}/ds{w.ds}/{w.algo}-{w.variant}/seed{w.seed}/log.csv"]),
+                                      [run_path(w.task, w.ds, f"{w.algo}-{w.variant}", w.seed)]),
     output:
-        ensure(f"{RESULTS}/{{task}}/ds{{ds}}/{{algo}}-{{variant}}/seed{{seed}}/log.csv", non_empty=True),
+        ensure(run_path("{task}", "{ds}", "{algo}-{variant}", "{seed}"), non_empty=True),
     wildcard_constraints:
         algo="|".join(STUDY_SINGLE_ALGOS),
         variant=r"[a-z0-9_]+",

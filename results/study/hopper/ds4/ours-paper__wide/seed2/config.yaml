@@ -1,0 +1,2 @@
+dpig:
+  max_interactions: 200000
