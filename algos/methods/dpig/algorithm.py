@@ -303,7 +303,8 @@ def build_agent(cfgs: Sequence[dict], dataset: Dataset) -> DPIG:
     cfg = cfgs[0]
     d = cfg["dpig"]
     members = [Member(c["algo"], c["seed"], c["dpig"]["obs_norm"]) for c in cfgs]
-    stats = [input_stats(m.obs_norm, dataset, cfg["episode_constant"]) for m in members]
+    by_mode = {mode: input_stats(mode, dataset, cfg["episode_constant"]) for mode in {m.obs_norm for m in members}}
+    stats = [by_mode[m.obs_norm] for m in members]
     return DPIG(d, members, cfg["task"], expert_states, expert_actions,
                 min(d["buffer_size"], max(max_interactions(c) for c in cfgs)), torch.device(cfg["device"]),
                 cfg.get("precision", "float32"), stats=stats)
