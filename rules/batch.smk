@@ -8,7 +8,7 @@ for job in BATCH_JOBS:
         name:
             job.name
         input:
-            perf=f"{EXPERTS}/{job.task}/performance.json",
+            perf=ancient(f"{EXPERTS}/{job.task}/performance.json"),
             demos=dataset_input(job.demos, job.outputs),
         output:
             [ensure(path, non_empty=True) for path in job.outputs],

@@ -1,4 +1,8 @@
-# Experts and their datasets. Shipped experts (experts/) are only trained where their files are missing.
+# Experts and their datasets. Shipped experts (experts/) are only trained where their files are missing,
+# and their evaluation and datasets only made where those are missing: the inputs are ancient(), since
+# a file time moved by a checkout or a copy is no reason to evaluate or sample again (sampled on another
+# kind of CPU, a dataset differs in bytes). The training rules read performance.json the same way.
+# Replacing a committed expert on purpose: --forcerun evaluate_expert demos, then the runs.
 
 
 rule train_expert:
@@ -26,8 +30,8 @@ rule train_expert:
 
 rule evaluate_expert:
     input:
-        rules.train_expert.output.model,
-        rules.train_expert.output.stats,
+        ancient(rules.train_expert.output.model),
+        ancient(rules.train_expert.output.stats),
     output:
         ensure(f"{EXPERTS}/{{task}}/performance.json", non_empty=True),
     params:
@@ -50,8 +54,8 @@ rule evaluate_expert:
 
 rule demos:
     input:
-        rules.train_expert.output.model,
-        rules.train_expert.output.stats,
+        ancient(rules.train_expert.output.model),
+        ancient(rules.train_expert.output.stats),
     output:
         ensure(f"{EXPERTS}/{{task}}/demos.npz", non_empty=True),
     params:

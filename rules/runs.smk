@@ -5,7 +5,7 @@
 
 rule run:
     input:
-        perf=f"{EXPERTS}/{{task}}/performance.json",
+        perf=ancient(f"{EXPERTS}/{{task}}/performance.json"),  # rules/experts.smk says why
         demos=lambda w: dataset_input(f"{EXPERTS}/{w.task}/{demos_file(w.algo)}",
                                       [run_path(w.task, w.ds, w.algo, w.seed)]),
     output:

@@ -206,6 +206,15 @@ def test_a_fresh_clone_keeps_the_committed_files_byte_for_byte(tmp_path):
     assert result.returncode == 0, result.stderr[-3000:]
     assert "Nothing to be done" in result.stdout + result.stderr, result.stderr[-3000:]
     assert status() == ""
+    # a committed expert file whose time moves and whose content does not (a checkout, a copy, an
+    # evaluation refused for lack of --force) retrains nothing; the reports that read it render again
+    for name in subprocess.run(["git", "ls-files", "experts"], cwd=clone, capture_output=True, text=True,
+                               check=True).stdout.split():
+        (clone / name).touch()
+    touched = _snakemake(clone, "-n", "all")
+    assert touched.returncode == 0, touched.stderr[-3000:]
+    planned = _job_counts(touched.stdout + touched.stderr) if "Job stats:" in touched.stdout else {}
+    assert not [rule for rule in planned if rule.startswith("run") or rule in ("demos", "evaluate_expert")], planned
     again = _snakemake(clone, "all", "--forcerun", "figure1", "figure2", "tables", "paper_tables")
     assert again.returncode == 0 and "figure1" in again.stdout + again.stderr, again.stderr[-3000:]
     assert status() == "", "rendering the committed runs again changed these files"
