@@ -1,4 +1,4 @@
-"""The shipped experts are consistent with their performance files, and the README shows those files."""
+"""The shipped experts are consistent with their performance files, and docs/experts.md shows those files."""
 
 from pathlib import Path
 
@@ -19,8 +19,8 @@ def test_shipped_performance_file_belongs_to_the_shipped_model(task):
     assert len(perf["expert"]["returns"]) == perf["expert"]["n"]
 
 
-def test_readme_table2_is_generated_from_the_shipped_experts():
-    text = (REPO / "README.md").read_text()
+def test_table2_is_generated_from_the_shipped_experts():
+    text = (REPO / "docs" / "experts.md").read_text()
     start, end = README_TABLE2
     block = text.split(start, 1)[1].split(end, 1)[0]
     assert block == "\n" + experts_markdown(REPO / "experts"), "run `python -m algos report readme`"

@@ -1,5 +1,6 @@
-"""The README's generated blocks: Table 2 from the shipped experts' files, and the Claims' verdicts
-from the default preset's committed tables (``python -m algos report readme``; tests compare both)."""
+"""The generated blocks of the landing pages: the README's Claims' verdicts from the default preset's
+committed tables, and Table 2 in ``docs/experts.md`` from the shipped experts' files
+(``python -m algos report readme``; tests compare both)."""
 
 from __future__ import annotations
 
@@ -21,7 +22,7 @@ README_CLAIMS = ("<!-- claims:start (python -m algos report readme, from the def
 
 
 def experts_markdown(experts_root: Path | str = "experts") -> str:
-    """Table 2 for all six tasks from the shipped experts' files, as the README shows it."""
+    """Table 2 for all six tasks from the shipped experts' files, as ``docs/experts.md`` shows it."""
     lines = ["| task (ours / paper) | obs dim | act dim | random (ours) | random (paper) | expert (ours) | "
              "expert (paper) | ours vs paper | TRPO steps (kept chunk) |", "|" + "---|" * 9]
     pm = lambda m, s: f"{m:.2f} ± {s:.2f}"  # noqa: E731
@@ -59,13 +60,16 @@ def readme_claims(preset: str) -> str:
     return readme_markdown(load_preset(preset), Path("results") / preset, load_runs(preset))
 
 
-def update_readme(readme: Path | str = "README.md", experts_root: Path | str = "experts") -> bool:
-    """Rewrite the README's generated blocks, Table 2 from the experts' files and the Claims' verdicts
-    from the default preset's tables; True if it changed."""
-    readme = Path(readme)
-    text = readme.read_text()
-    new = _replace_block(text, README_TABLE2, experts_markdown(experts_root), readme)
-    new = _replace_block(new, README_CLAIMS, readme_claims(default_preset()), readme)
-    if new != text:
-        atomic_write_text(readme, new)
-    return new != text
+def update_readme(readme: Path | str = "README.md", experts_page: Path | str = "docs/experts.md",
+                  experts_root: Path | str = "experts") -> bool:
+    """Rewrite the generated blocks: the README's Claims' verdicts from the default preset's tables, and
+    ``experts_page``'s Table 2 from the experts' files; True if either changed."""
+    changed = False
+    for page, markers, body in ((Path(readme), README_CLAIMS, readme_claims(default_preset())),
+                                (Path(experts_page), README_TABLE2, experts_markdown(experts_root))):
+        text = page.read_text()
+        new = _replace_block(text, markers, body, page)
+        if new != text:
+            atomic_write_text(page, new)
+            changed = True
+    return changed
