@@ -280,7 +280,7 @@ properties:
       checkpoint_every_iters: {$ref: "#/definitions/posint"}
       task_overrides: {type: object, additionalProperties: {type: object}}
   dac:
-    description: DAC (Kostrikov et al. 2019) on SB3's TD3, beyond the paper (algos/methods/dac.py, docs/dac.md)
+    description: DAC (Kostrikov et al. 2019) on SB3's TD3, beyond the paper (algos/methods/dac/, docs/dac.md)
     type: object
     additionalProperties: false
     required: [policy_hidden, disc_hidden, actor_lr, actor_lr_halving, actor_delay, critic_lr, disc_lr,
