@@ -92,7 +92,7 @@ def instrumented(timers: Timers):
     patches = [(DPIG, "update", "update"), (DPIG, "act", "acting"), (ReplayBuffer, "add", "replay buffer"),
                (batch, "evaluate_policies", "evaluation"), (RunContext, "log_row", "logging"),
                (RunContext, "checkpoint", "checkpoints and final policy"),
-               (batch, "save_deterministic_policy", "checkpoints and final policy")]
+               (RunContext, "save_policy", "checkpoints and final policy")]
     saved = [(owner, name, getattr(owner, name)) for owner, name, _ in patches]
     make_env = batch.make_env
     try:

@@ -58,3 +58,26 @@ def test_a_torn_checkpoint_write_resumes_from_the_previous_checkpoint(algo, expe
     else:
         pd.testing.assert_frame_equal(done, expected)
     assert not ckpt.exists()
+
+
+def test_random_streams_put_back_draw_what_was_drawn_and_a_state_for_other_streams_is_refused():
+    """``RandomStreams`` puts back each stream a run has (torch's global generator, the run's own NumPy
+    and torch generators, NumPy's global one) so that the draws after it repeat; a state captured for
+    fewer streams is a clear error, not a silently unseeded resume."""
+    import numpy as np
+
+    from algos.harness.context import RandomStreams
+
+    streams = RandomStreams(np.random.default_rng(1), torch.Generator().manual_seed(2), numpy_global=True)
+
+    def draws():
+        return (torch.rand(3).tolist(), streams.np_rng.random(3).tolist(),
+                torch.rand(3, generator=streams.generator).tolist(), np.random.random(3).tolist())
+
+    state = streams.capture()
+    first = draws()
+    streams.restore(state)
+    assert draws() == first
+    assert RandomStreams().capture().keys() == {"torch_global"}
+    with pytest.raises(KeyError, match=r"lacks \['numpy', 'numpy_global', 'torch'\] \(it holds \['torch_global'\]\)"):
+        streams.restore(RandomStreams().capture())

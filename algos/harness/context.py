@@ -5,7 +5,9 @@ resuming from ``checkpoint.pt`` (written atomically), the evaluation schedule, t
 ``log.csv`` (with ``progress.csv`` while the run goes on, superseding a committed ``partial_log.csv``).
 
 A checkpoint is the method's state with the context's own keys added: ``rows`` (the log so far) and
-``clock`` (training CPU and wall seconds so far).
+``clock`` (training CPU and wall seconds so far). The method's state holds its random streams as
+``RandomStreams`` captures them; its final policy goes to ``policy.pt`` through ``save_policy``, as
+atomically as the checkpoint.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import io
 import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +34,7 @@ LOG_COLUMNS = ("interactions", "episodes", "updates", "cpu_time_s", "wall_time_s
 TIMING_COLUMNS = ("cpu_time_s", "wall_time_s")
 COUNTERS = ("interactions", "episodes", "updates")
 TRAIN_SEED_OFFSET = 10_000  # training episode e of seed k resets with seed k * 1_000_000 + offset + e
+POLICY = "policy.pt"  # a finished run's final policy, read back by its method's ``load_policy``
 
 
 class TrainingClock:
@@ -184,6 +188,13 @@ class RunContext:
             save_checkpoint({**state, "rows": self.log.rows, "clock": (self.clock.cpu_s, self.clock.wall_s)},
                             self.checkpoint_path)
 
+    def save_policy(self, state: dict, name: str = POLICY) -> None:
+        """Write the final policy ``state`` (what the method's ``load_policy`` reads) to ``name`` in the run
+        directory, atomically: a kill during the write leaves no half-written policy, and the rerun
+        resumes from the checkpoint."""
+        with self.not_training():
+            save_checkpoint(state, self.run_dir / name)
+
     def finish(self) -> None:
         """The run is over (its policy written): ``log.csv`` written, the checkpoint removed."""
         self.log.finish()
@@ -210,12 +221,43 @@ def float_mode(flush_denormal: bool) -> Iterator[None]:
         torch.set_flush_denormal(False)
 
 
-def rng_state(np_rng: np.random.Generator, generator: torch.Generator) -> dict:
-    return {"numpy": np_rng.bit_generator.state, "torch": generator.get_state(),
-            "torch_global": torch.get_rng_state()}
+@dataclass(frozen=True)
+class RandomStreams:
+    """The random streams a run draws from, captured into its checkpoint and put back when it resumes, so
+    that the resumed run draws what an uninterrupted one draws.
 
+    Torch's global generator always; where the run has them, its own NumPy generator ``np_rng`` and torch
+    ``generator``; NumPy's global (legacy) generator where the libraries it uses draw from it
+    (``numpy_global``: SB3's buffers sample with it). A state holds the keys ``torch_global``, and
+    ``numpy``, ``torch`` and ``numpy_global`` for the streams the run has.
+    """
 
-def set_rng_state(state: dict, np_rng: np.random.Generator, generator: torch.Generator) -> None:
-    np_rng.bit_generator.state = state["numpy"]
-    generator.set_state(state["torch"])
-    torch.set_rng_state(state["torch_global"])
+    np_rng: np.random.Generator | None = None
+    generator: torch.Generator | None = None
+    numpy_global: bool = False
+
+    def _streams(self) -> dict[str, tuple[Callable[[], object], Callable[[object], None]]]:
+        """Each stream's key in a state -> (read its state, set its state)."""
+        streams = {"torch_global": (torch.get_rng_state, torch.set_rng_state)}
+        if self.np_rng is not None:
+            bits = self.np_rng.bit_generator
+            streams["numpy"] = (lambda: bits.state, lambda state: setattr(bits, "state", state))
+        if self.generator is not None:
+            streams["torch"] = (self.generator.get_state, self.generator.set_state)
+        if self.numpy_global:
+            streams["numpy_global"] = (np.random.get_state, np.random.set_state)
+        return streams
+
+    def capture(self) -> dict:
+        """The streams' states now (for the method's checkpoint)."""
+        return {key: read() for key, (read, _) in self._streams().items()}
+
+    def restore(self, state: dict) -> None:
+        """Put back the streams' states that ``capture`` returned (read back from a checkpoint)."""
+        streams = self._streams()
+        missing = sorted(set(streams) - set(state))
+        if missing:
+            raise KeyError(f"the checkpoint's random state lacks {missing} (it holds {sorted(state)}): it was "
+                           f"written for other random streams than this run draws from")
+        for key, (_, put) in streams.items():
+            put(state[key])

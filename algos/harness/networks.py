@@ -1,6 +1,6 @@
 """The networks the methods share: leaky-ReLU and tanh perceptrons, the deterministic policy (the
-paper's DPN) and its fixed observation standardisation, and how a ``policy.pt`` of it is written and
-read back."""
+paper's DPN) and its fixed observation standardisation, and what a ``policy.pt`` of it holds and how
+it is read back (the run context writes it)."""
 
 from __future__ import annotations
 
@@ -82,13 +82,12 @@ class ObsNormalizer(nn.Module):
         return (obs - self.mean) / self.std
 
 
-def save_deterministic_policy(path: Path, acting: nn.Sequential, hidden: Sequence[int],
-                              leaky_slope: float) -> None:
-    """Write ``policy.pt`` for an ``ObsNormalizer`` + ``DeterministicPolicy`` pair (DPIG and BC)."""
+def deterministic_policy_state(acting: nn.Sequential, hidden: Sequence[int], leaky_slope: float) -> dict:
+    """What ``policy.pt`` holds for an ``ObsNormalizer`` + ``DeterministicPolicy`` pair (DPIG and BC),
+    as ``load_acting`` reads it back."""
     policy = acting[1]
-    torch.save({"policy": acting.state_dict(), "obs_dim": policy.net[0].in_features,
-                "act_dim": policy.net[-1].out_features, "hidden": list(hidden), "leaky_slope": leaky_slope},
-               path)
+    return {"policy": acting.state_dict(), "obs_dim": policy.net[0].in_features,
+            "act_dim": policy.net[-1].out_features, "hidden": list(hidden), "leaky_slope": leaky_slope}
 
 
 def load_deterministic_policy(run_dir: Path, cfg: dict | None = None):

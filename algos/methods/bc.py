@@ -17,9 +17,9 @@ from torch import nn
 from algos.core.tasks import get_task
 from algos.data.datasets import Dataset
 from algos.data.inputs import input_stats
-from algos.harness.context import RunContext, rng_state, set_rng_state
-from algos.harness.networks import (DeterministicPolicy, ObsNormalizer, load_deterministic_policy,
-                                    save_deterministic_policy)
+from algos.harness.context import RandomStreams, RunContext
+from algos.harness.networks import (DeterministicPolicy, ObsNormalizer, deterministic_policy_state,
+                                    load_deterministic_policy)
 
 load_policy = load_deterministic_policy  # (run_dir, cfg) -> obs -> action of policy.pt
 EXTRA_COLUMNS = ("epoch", "train_loss", "val_loss", "best_val_loss")
@@ -39,6 +39,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     generator = torch.Generator(device=device).manual_seed(seed)
+    streams = RandomStreams(rng, generator)
     normalizer = ObsNormalizer(*input_stats(b["obs_norm"], dataset, cfg["episode_constant"])).to(device)
     policy = DeterministicPolicy(spec.obs_dim, spec.act_dim, b["policy_hidden"], b["leaky_slope"],
                                  spec.action_low, spec.action_high).to(device)
@@ -56,7 +57,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     if ckpt:
         policy.load_state_dict(ckpt["policy"])
         opt.load_state_dict(ckpt["opt"])
-        set_rng_state(ckpt["rng"], rng, generator)
+        streams.restore(ckpt["rng"])
         state = ckpt["state"]
 
     def val_loss() -> float:
@@ -67,7 +68,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
         ctx.log_row({"interactions": 0, "episodes": 0, "updates": state["updates"]}, ctx.evaluate(acting, device),
                     epoch=state["epoch"], train_loss=state["train_loss"], val_loss=val,
                     best_val_loss=state["best_val"])
-        ctx.checkpoint({"policy": policy.state_dict(), "opt": opt.state_dict(), "rng": rng_state(rng, generator),
+        ctx.checkpoint({"policy": policy.state_dict(), "opt": opt.state_dict(), "rng": streams.capture(),
                         "state": state})
 
     ctx.clock.start()
@@ -96,5 +97,5 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
             log_row(val)
     policy.load_state_dict(state["best"])
     log_row(val_loss())  # the kept (best) policy
-    save_deterministic_policy(run_dir / "policy.pt", acting, b["policy_hidden"], b["leaky_slope"])
+    ctx.save_policy(deterministic_policy_state(acting, b["policy_hidden"], b["leaky_slope"]))
     ctx.finish()

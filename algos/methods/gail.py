@@ -25,7 +25,7 @@ from torch import nn
 from algos.core.tasks import get_task
 from algos.data.datasets import Dataset
 from algos.data.inputs import input_stats
-from algos.harness.context import RunContext
+from algos.harness.context import RandomStreams, RunContext
 from algos.harness.networks import expert_pairs, tanh_mlp
 
 EXTRA_COLUMNS = ("iteration", "disc_loss", "disc_expert_acc", "disc_gen_acc", "gen_reward_mean",
@@ -170,13 +170,13 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     disc_opt = torch.optim.Adam(disc.parameters(), lr=g["disc_lr"])
     callback = TrainDiscriminator(disc, disc_opt, expert, g["disc_steps"], g["disc_entropy"])
     ctx = RunContext(cfg, run_dir, performance, EXTRA_COLUMNS)
+    streams = RandomStreams(numpy_global=True)  # TRPO samples its minibatches with NumPy's global generator
     state, iteration = ctx.restore(), 0  # one checkpoint file: the TRPO model's zip as bytes, and the rest
     if state:
         disc.load_state_dict(state["disc"])
         disc_opt.load_state_dict(state["disc_opt"])
         iteration, callback.episodes, callback.stats = state["iteration"], state["episodes"], state["stats"]
-        torch.set_rng_state(state["torch_rng"])
-        np.random.set_state(state["np_rng"])
+        streams.restore(state["rng"])
     # A resumed run restarts its environment from a reset seeded by the iteration it resumes at.
     venv = DiscriminatorReward(make_vec_env(spec.env_id, n_envs=1, seed=seed * 1_000_000 + iteration),
                                disc, mean, std)
@@ -198,7 +198,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
             model.save(zipped)
         ctx.checkpoint({"model": zipped.getvalue(), "disc": disc.state_dict(), "disc_opt": disc_opt.state_dict(),
                         "iteration": iteration, "episodes": callback.episodes, "stats": callback.stats,
-                        "torch_rng": torch.get_rng_state(), "np_rng": np.random.get_state()})
+                        "rng": streams.capture()})
 
     ctx.clock.start()
     if not ctx.log.rows:
@@ -212,8 +212,8 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
             log_row()
         if iteration % g["checkpoint_every_iters"] == 0 and not last:
             checkpoint()
-    torch.save({"policy": model.policy.state_dict(), "obs_mean": mean, "obs_std": std,
-                "hidden": g["policy_hidden"]}, run_dir / "policy.pt")
+    ctx.save_policy({"policy": model.policy.state_dict(), "obs_mean": mean, "obs_std": std,
+                     "hidden": g["policy_hidden"]})
     ctx.finish()
 
 

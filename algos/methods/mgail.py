@@ -25,7 +25,7 @@ from torch import nn
 from algos.core.tasks import get_task, make_env
 from algos.data.datasets import Dataset
 from algos.data.inputs import input_stats
-from algos.harness.context import RunContext, rng_state, set_rng_state
+from algos.harness.context import RandomStreams, RunContext
 from algos.harness.networks import BoundedPolicy, expert_pairs, module_actor, tanh_mlp
 from algos.methods.gail import Discriminator, discriminator_loss
 
@@ -105,7 +105,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     s_e, a_e = norm(s_e), torch.as_tensor(a_e)
     torch.manual_seed(seed)
     generator = torch.Generator().manual_seed(seed)
-    np_rng = np.random.default_rng(seed)
+    streams = RandomStreams(generator=generator)
     policy = GaussianPolicy(spec.obs_dim, spec.act_dim, m["policy_hidden"], spec.action_low,
                             spec.action_high, m["init_log_std"])
     model = ForwardModel(spec.obs_dim, spec.act_dim, m["model_hidden"])
@@ -128,7 +128,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
         for k in buffer:
             buffer[k][:ckpt["fill"]["size"]] = ckpt["buffer"][k]
         fill, counters, stats = ckpt["fill"], ckpt["counters"], ckpt["stats"]
-        set_rng_state(ckpt["rng"], np_rng, generator)
+        streams.restore(ckpt["rng"])
     acting = MeanAction(policy, mean, std)  # raw obs -> mean action: evaluation and the saved policy
 
     def log_row() -> None:
@@ -188,10 +188,9 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
             ctx.checkpoint({**{k: v.state_dict() for k, v in nets.items()},
                             **{f"{k}_opt": v.state_dict() for k, v in opts.items()},
                             "buffer": {k: v[:fill["size"]].clone() for k, v in buffer.items()}, "fill": dict(fill),
-                            "counters": dict(counters), "stats": dict(stats), "rng": rng_state(np_rng, generator)})
+                            "counters": dict(counters), "stats": dict(stats), "rng": streams.capture()})
     env.close()
-    torch.save({"policy": acting.state_dict(), "net": policy.state_dict(), "obs_mean": mean, "obs_std": std},
-               run_dir / "policy.pt")
+    ctx.save_policy({"policy": acting.state_dict(), "net": policy.state_dict(), "obs_mean": mean, "obs_std": std})
     ctx.finish()
 
 

@@ -39,7 +39,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     policy = MeanAction(cfg["mean_action"]["action_scale"] * actions.mean(axis=0))
     returns = ctx.evaluate(policy, torch.device(cfg["device"]))  # the clock stands still meanwhile
     ctx.log_row({"interactions": 0, "episodes": 0, "updates": 0}, returns, action_norm=float(policy.action.norm()))
-    torch.save({"action": policy.action}, run_dir / "policy.pt")
+    ctx.save_policy({"action": policy.action})
     ctx.finish()
 
 

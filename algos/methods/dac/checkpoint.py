@@ -7,11 +7,10 @@ import io
 import tempfile
 from pathlib import Path
 
-import numpy as np
-import torch
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv
 
+from algos.harness.context import RandomStreams
 from algos.methods.dac.discriminator import DiscriminatorTrainer
 from algos.methods.dac.td3 import DACTD3
 
@@ -34,6 +33,13 @@ class CheckpointAtEpisodeEnds(BaseCallback):
             self.last = self.model.num_timesteps
 
 
+def random_streams(model: DACTD3) -> RandomStreams:
+    """The streams a DAC run draws from: torch's global generator (the discriminator's batches, TD3's
+    target noise), NumPy's (SB3's replay sampling, the discriminator's learner batches, the exploration
+    noise) and the action space's (the uniform actions before ``learning_starts``)."""
+    return RandomStreams(model.action_space.np_random, numpy_global=True)
+
+
 def checkpoint_state(model: DACTD3, trainer: DiscriminatorTrainer) -> dict:
     """A checkpoint's content (one file): the TD3 model (SB3's ``save``) and replay buffer (SB3's
     ``save_replay_buffer``) as bytes, the discriminator and the generators (the run context adds the
@@ -43,8 +49,7 @@ def checkpoint_state(model: DACTD3, trainer: DiscriminatorTrainer) -> dict:
         model.save(zip_path)
         model.save_replay_buffer(buffer_path)
         state = {"model": zip_path.read_bytes(), "replay_buffer": buffer_path.read_bytes()}
-    state.update(episodes=model._episode_num, trainer=trainer.state_dict(), torch_rng=torch.get_rng_state(),
-                 np_rng=np.random.get_state(), action_space_rng=model.action_space.np_random.bit_generator.state)
+    state.update(episodes=model._episode_num, trainer=trainer.state_dict(), rng=random_streams(model).capture())
     return state
 
 
@@ -54,7 +59,5 @@ def load_checkpoint(state: dict, venv: DummyVecEnv, trainer: DiscriminatorTraine
     model = DACTD3.load(io.BytesIO(state["model"]), env=venv, device="cpu")  # reseeds the generators ...
     model.load_replay_buffer(io.BytesIO(state["replay_buffer"]))
     trainer.load_state_dict(state["trainer"])
-    torch.set_rng_state(state["torch_rng"])  # ... so that theirs are put back afterwards
-    np.random.set_state(state["np_rng"])
-    model.action_space.np_random.bit_generator.state = state["action_space_rng"]
+    random_streams(model).restore(state["rng"])  # ... so that theirs are put back afterwards
     return model

@@ -62,8 +62,8 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
         model.learn(ctx.next_eval(model.num_timesteps, total) - model.num_timesteps, callback=callback,
                     log_interval=None, reset_num_timesteps=False)
         log_row()
-    torch.save({"actor": model.policy.actor.state_dict(), "obs_mean": mean, "obs_std": std,
-                "hidden": d["policy_hidden"]}, run_dir / "policy.pt")  # the actor alone acts
+    ctx.save_policy({"actor": model.policy.actor.state_dict(), "obs_mean": mean, "obs_std": std,
+                     "hidden": d["policy_hidden"]})  # the actor alone acts
     ctx.finish()
 
 

@@ -16,8 +16,8 @@ from algos.core.performance import prr
 from algos.core.tasks import get_task, make_env
 from algos.data.datasets import Dataset
 from algos.data.experts import rollout_stacked
-from algos.harness.context import TRAIN_SEED_OFFSET, RunContext, rng_state, set_rng_state
-from algos.harness.networks import save_deterministic_policy
+from algos.harness.context import TRAIN_SEED_OFFSET, RandomStreams, RunContext
+from algos.harness.networks import deterministic_policy_state
 from algos.methods.dpig.algorithm import DPIG, STAT_NAMES, build_agent, max_interactions
 from algos.methods.dpig.stacked import stacked_actor
 
@@ -101,11 +101,17 @@ def train_batch(cfgs: Sequence[dict], run_dirs: Sequence[Path], dataset: Dataset
     runs = [MemberRun(RunContext(cfg, out, performance, extra_columns(d)), np.random.default_rng(cfg["seed"]))
             for cfg, out in zip(cfgs, run_dirs)]
     stats_sum = torch.zeros(len(runs), len(STAT_NAMES), device=device)
+
+    def streams(k: int, r: MemberRun) -> RandomStreams:
+        """Member k's random streams: its NumPy stream (action noise), its torch generator (the update's
+        draws) and torch's global one."""
+        return RandomStreams(r.np_rng, agent.generators[k])
+
     for k, r in enumerate(runs):
         ckpt = r.ctx.restore()
         if ckpt:
             agent.load_member_state_dict(k, ckpt["agent"])
-            set_rng_state(ckpt["rng"], r.np_rng, agent.generators[k])
+            streams(k, r).restore(ckpt["rng"])
             r.counters, stats_sum[k], r.stats_n = ckpt["counters"], ckpt["stats_sum"].to(device), ckpt["stats_n"]
         r.last_ckpt = r.counters["interactions"]
     errors = []
@@ -121,7 +127,7 @@ def train_batch(cfgs: Sequence[dict], run_dirs: Sequence[Path], dataset: Dataset
         stats_sum[k], r.stats_n = 0.0, 0
 
     def checkpoint(k: int, r: MemberRun) -> None:
-        r.ctx.checkpoint({"agent": agent.member_state_dict(k), "rng": rng_state(r.np_rng, agent.generators[k]),
+        r.ctx.checkpoint({"agent": agent.member_state_dict(k), "rng": streams(k, r).capture(),
                           "counters": dict(r.counters), "stats_sum": stats_sum[k].cpu(), "stats_n": r.stats_n})
         r.last_ckpt = r.counters["interactions"]
 
@@ -129,12 +135,10 @@ def train_batch(cfgs: Sequence[dict], run_dirs: Sequence[Path], dataset: Dataset
         if r.ctx.log.rows[-1]["interactions"] != r.counters["interactions"]:
             log_row(k, r)
         r.ctx.log.rows[-1][ENDED_BY] = r.ended_by()
-        save_deterministic_policy(r.ctx.run_dir / "policy.pt", agent.acting_policy(k), d["policy_hidden"],
-                                  d["leaky_slope"])
+        r.ctx.save_policy(deterministic_policy_state(agent.acting_policy(k), d["policy_hidden"], d["leaky_slope"]))
         if agent.avg_decay:
-            save_deterministic_policy(r.ctx.run_dir / AVERAGED_POLICY,
-                                      agent.averaged_policy(k, r.counters["updates"]), d["policy_hidden"],
-                                      d["leaky_slope"])
+            r.ctx.save_policy(deterministic_policy_state(agent.averaged_policy(k, r.counters["updates"]),
+                                                         d["policy_hidden"], d["leaky_slope"]), AVERAGED_POLICY)
         r.ctx.finish()
 
     def leave(gone: dict[int, str]) -> None:
