@@ -1,6 +1,6 @@
-"""Every method checkpoints through the one run context (``algos.harness.context``), atomically: a
-write torn by a kill leaves the previous checkpoint whole, and the rerun resumes from it to the log
-an uninterrupted run writes."""
+"""Every method checkpoints and writes its policy.pt through the one run context
+(``algos.harness.context``), atomically: a write torn by a kill leaves the previous checkpoint whole (and
+no policy.pt), and the rerun resumes from it to the log an uninterrupted run writes."""
 
 import pandas as pd
 import pytest
@@ -9,7 +9,7 @@ import torch
 from algos.core import files as algos_io
 from algos.harness import context
 from algos.harness.context import TIMING_COLUMNS
-from algos.harness.run import run
+from algos.harness.run import evaluate_run, run
 
 # (algo, task, overrides): smoke runs that write at least three checkpoints
 RUNS = {
@@ -58,6 +58,48 @@ def test_a_torn_checkpoint_write_resumes_from_the_previous_checkpoint(algo, expe
     else:
         pd.testing.assert_frame_equal(done, expected)
     assert not ckpt.exists()
+
+
+@pytest.mark.parametrize("algo", list(RUNS))
+def test_a_torn_policy_write_leaves_no_policy_and_the_rerun_finishes_the_run(algo, experts_root, tmp_path,
+                                                                             monkeypatch):
+    """Every method writes policy.pt through the run context's one atomic writer: a kill while it is
+    written leaves no policy.pt (half a policy beside a log would pass for a finished run) and no log.csv,
+    the last checkpoint whole; the rerun resumes from it to the log an uninterrupted run writes, and its
+    policy.pt replays the last row."""
+    task, overrides = RUNS[algo]
+    ds = 25 if algo == "bc" else 4
+    go = lambda out: run(algo, task, ds, 0, "smoke", out, overrides=overrides, experts_root=experts_root)  # noqa: E731
+    whole = go(tmp_path / "whole")
+    written = []
+
+    def torn(state, path):  # the policy: half its bytes reach the temporary file, then the kill
+        if path.name != "policy.pt":
+            return algos_io.save_checkpoint(state, path)
+        written.append(path)
+        algos_io.save_checkpoint(state, path.with_name("full.pt"))
+        data = path.with_name("full.pt").read_bytes()
+        path.with_name(f".{path.name}.tmp").write_bytes(data[: len(data) // 2])
+        raise Killed
+
+    monkeypatch.setattr(context, "save_checkpoint", torn)
+    out = tmp_path / "torn"
+    with pytest.raises(Killed):
+        go(out)
+    assert written == [out / "policy.pt"]
+    assert not (out / "policy.pt").exists() and not (out / "log.csv").exists()
+    assert torch.load(out / "checkpoint.pt", weights_only=False)["rows"]
+    monkeypatch.setattr(context, "save_checkpoint", algos_io.save_checkpoint)
+    (out / "full.pt").unlink()
+    go(out)
+    done, expected = (pd.read_csv(d / "log.csv").drop(columns=list(TIMING_COLUMNS)) for d in (out, whole))
+    if algo == "gail":  # resumes at an iteration with a freshly seeded environment: the rows, not their values
+        pd.testing.assert_frame_equal(done[["interactions", "iteration"]], expected[["interactions", "iteration"]])
+    else:
+        pd.testing.assert_frame_equal(done, expected)
+    replay = evaluate_run(out)
+    assert replay["return_mean"] == pytest.approx(replay["logged_return_mean"])
+    assert not (out / "checkpoint.pt").exists()
 
 
 def test_random_streams_put_back_draw_what_was_drawn_and_a_state_for_other_streams_is_refused():

@@ -51,7 +51,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     s_tr, a_tr, s_val, a_val = s_all[train_idx], a_all[train_idx], s_all[val_idx], a_all[val_idx]
     acting = nn.Sequential(normalizer, policy)
     state = {"epoch": 0, "updates": 0, "best_val": float("inf"), "best": None, "since_best": 0,
-             "train_loss": float("nan")}
+             "train_loss": float("nan"), "logged_best": False}
     ctx = RunContext(cfg, run_dir, performance, EXTRA_COLUMNS)
     ckpt = ctx.restore()
     if ckpt:
@@ -95,7 +95,9 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
             state["since_best"] += 1
         if state["epoch"] % b["eval_every_epochs"] == 0:
             log_row(val)
-    policy.load_state_dict(state["best"])
-    log_row(val_loss())  # the kept (best) policy
+    if not state["logged_best"]:  # else resumed from the checkpoint of the kept policy's row
+        policy.load_state_dict(state["best"])
+        state["logged_best"] = True
+        log_row(val_loss())  # the kept (best) policy
     ctx.save_policy(deterministic_policy_state(acting, b["policy_hidden"], b["leaky_slope"]))
     ctx.finish()
