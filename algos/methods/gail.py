@@ -176,11 +176,14 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
         disc.load_state_dict(state["disc"])
         disc_opt.load_state_dict(state["disc_opt"])
         iteration, callback.episodes, callback.stats = state["iteration"], state["episodes"], state["stats"]
-        streams.restore(state["rng"])
     # A resumed run restarts its environment from a reset seeded by the iteration it resumes at.
     venv = DiscriminatorReward(make_vec_env(spec.env_id, n_envs=1, seed=seed * 1_000_000 + iteration),
                                disc, mean, std)
-    model = TRPO.load(io.BytesIO(state["model"]), env=venv, device="cpu") if state else make_generator(g, venv, seed)
+    if state:
+        model = TRPO.load(io.BytesIO(state["model"]), env=venv, device="cpu")
+        streams.restore(state["rng"])  # after the load: it seeds the global generators from the run's seed
+    else:
+        model = make_generator(g, venv, seed)
     model.set_logger(Logger(folder=None, output_formats=[]))
     act = generator_actor(model, mean, std)
 
