@@ -7,7 +7,7 @@ from torch import nn
 
 from algos.harness.networks import mlp
 from algos.methods.dpig.reward_probe import LEARNER_ROW, PROBES, probe_actions, probe_run, render
-from tests.test_dpig import _killed_at_update, _run
+from tests.dpig_helpers import killed_at_update, run_smoke
 
 LOW, HIGH = np.full(2, -1.0), np.full(2, 1.0)
 
@@ -59,13 +59,13 @@ def test_a_reward_net_peaked_at_the_expert_action_prefers_it_to_every_other():
 
 def test_the_probe_reads_an_unfinished_runs_checkpoint_and_refuses_a_finished_run(experts_root, tmp_path,
                                                                                    monkeypatch):
-    _killed_at_update(monkeypatch, 230, lambda: _run(experts_root, tmp_path, "killed"))
+    killed_at_update(monkeypatch, 230, lambda: run_smoke(experts_root, tmp_path, "killed"))
     snap, rows = probe_run(tmp_path / "killed", recent=50)
     assert snap.last_row["interactions"] == 200 and len(snap.learner_states) == 200  # the checkpoint's
     assert [r.probe for r in rows] == [*PROBES, LEARNER_ROW]
     assert all(np.isfinite(r.logit_mean) for r in rows) and np.isnan(rows[-1].expert_preferred)
     text = render(tmp_path / "killed", snap, rows)
     assert "at 200 interactions" in text and text.count("\n| ") == len(rows) + 1
-    finished = _run(experts_root, tmp_path, "finished")
+    finished = run_smoke(experts_root, tmp_path, "finished")
     with pytest.raises(FileNotFoundError, match=r"checkpoint\.pt.*finished run keeps its policy only"):
         probe_run(finished)

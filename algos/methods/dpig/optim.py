@@ -6,7 +6,7 @@ from __future__ import annotations
 import torch
 
 # Private torch kernels the update uses where this torch has them (chosen at import), each with a
-# public fallback that computes the same step; tests/test_dpig.py runs the update both ways.
+# public fallback that computes the same step; tests/test_dpig_algorithm.py runs the update both ways.
 FAST = {
     "fused_adam": getattr(torch, "_fused_adam_", None),  # RMSprop.step's one-pass kernel
     "foreach": all(hasattr(torch, f"_foreach_{op}") for op in ("mul_", "addcmul_", "add", "sqrt_", "addcdiv_")),
@@ -21,7 +21,7 @@ class RMSprop(torch.optim.Adam):
     beta1 = 0 keeps m = g and the same s, and divides by the bias corrections 1 - beta1^t and
     sqrt(1 - beta2^t); with the step count t held at infinity both are exactly 1, and the kernel's
     step is RMSProp's. ``torch.optim.RMSprop`` (foreach) takes five passes and about twice the time on
-    the 2x1000 nets; ``tests/test_dpig.py`` checks that both give the same parameters.
+    the 2x1000 nets; ``tests/test_dpig_algorithm.py`` checks that both give the same parameters.
 
     The kernel is called directly (``Adam.step``'s bookkeeping costs ~0.1 ms per call, three calls
     per update). One parameter group; every parameter must have a gradient. The parameters are

@@ -25,7 +25,7 @@ class StackedMLP(nn.Module):
     and ``logit_backward``, the same passes written by hand: the weight gradients are written into
     the parameters' ``.grad``, allocated once (autograd allocates them anew each step), activations
     and their backward are computed in place, and only the gradients a step needs are computed.
-    ``tests/test_dpig.py`` checks both passes against autograd.
+    ``tests/test_dpig_gradients.py`` checks both passes against autograd.
     """
 
     def __init__(self, nets: Sequence[nn.Sequential], leaky_slope: float, products: torch.dtype = torch.float32):
