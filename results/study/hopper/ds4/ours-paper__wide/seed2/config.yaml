@@ -1,2 +1,0 @@
-dpig:
-  max_interactions: 200000
