@@ -105,7 +105,7 @@ def seed_list(text: str) -> list[int]:
 
 
 def cmd_run(args) -> None:
-    from algos.harness.run import run_batch
+    from algos.run import run_batch
 
     algos, seeds = args.algo.split(","), args.seed
     members = [(algo, seed) for algo in algos for seed in seeds]
@@ -114,7 +114,7 @@ def cmd_run(args) -> None:
 
 
 def cmd_evaluate_run(args) -> None:
-    from algos.harness.run import evaluate_run
+    from algos.run import evaluate_run
 
     _threads(args)
     result = evaluate_run(args.run, args.episodes, args.seed)

@@ -19,8 +19,9 @@ from pathlib import Path
 import torch
 import yaml
 
+from algos.data.run_data import run_dataset
 from algos.harness.context import float_mode
-from algos.harness.run import LATER_KEYS, run_dataset
+from algos.harness.run import LATER_KEYS
 from algos.methods.dpig import build_agent
 from benchmarks.bench_dpig_update import time_it
 

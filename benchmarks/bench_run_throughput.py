@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from algos.harness.run import run
+from algos.run import run
 
 
 def main() -> None:

@@ -31,11 +31,12 @@ import torch
 
 import algos.methods.dpig.batch as batch
 from algos.core.config import run_config
+from algos.data.run_data import run_dataset
 from algos.harness.context import RunContext
 from algos.harness.networks import load_acting, module_actor
-from algos.harness.replay import ReplayBuffer
-from algos.harness.run import run_batch, run_dataset
 from algos.methods.dpig import DPIG, build_agent
+from algos.methods.dpig.replay import ReplayBuffer
+from algos.run import run_batch
 from benchmarks.bench_dpig_update import floor_time, gemm_shapes
 
 TASK, DS, PRESET = "hopper", 4, "six_tasks"

@@ -8,8 +8,8 @@ import torch
 
 from algos.data.inputs import standardisation
 from algos.harness.context import TIMING_COLUMNS
-from algos.harness.run import run, run_batch
 from algos.methods.dpig import DPIG, Member
+from algos.run import run, run_batch
 
 
 TINY = {"policy_hidden": [8, 8], "reward_hidden": [16, 16], "screening_hidden": [16, 16],

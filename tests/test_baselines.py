@@ -6,8 +6,8 @@ import pytest
 import torch
 
 from algos.harness.context import TIMING_COLUMNS
-from algos.harness.run import run
 from algos.methods.gail import Discriminator, DiscriminatorReward, discriminator_loss
+from algos.run import run
 
 GAIL_SMOKE = ["gail.iterations=3", "gail.steps_per_iter=256", "common.eval_every=256"]
 

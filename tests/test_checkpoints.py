@@ -9,7 +9,7 @@ import torch
 from algos.core import files as algos_io
 from algos.harness import context
 from algos.harness.context import TIMING_COLUMNS
-from algos.harness.run import evaluate_run, run
+from algos.run import evaluate_run, run
 
 # (algo, task, overrides): smoke runs that write at least three checkpoints
 RUNS = {

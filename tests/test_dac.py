@@ -13,10 +13,10 @@ from algos.core.errors import ConfigError
 from algos.core.tasks import get_task
 from algos.data.datasets import Dataset, Trajectory
 from algos.harness.context import TIMING_COLUMNS
-from algos.harness.run import evaluate_run, run
 from algos.methods.dac import (DACTD3, Discriminator, DiscriminatorReplayBuffer, DiscriminatorTrainer, absorbing_state,
                                checkpoint_state, configure, discriminator_loss, expert_data, gradient_penalty,
                                make_generator, make_venv)
+from algos.run import evaluate_run, run
 
 TOOLS = Path(__file__).resolve().parents[1] / "tools"
 

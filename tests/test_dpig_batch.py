@@ -12,8 +12,8 @@ import yaml
 
 from algos.core.errors import ConfigError, TrainingDiverged
 from algos.harness.networks import mlp
-from algos.harness.run import run, run_batch
 from algos.methods.dpig import DPIG, MemberRun
+from algos.run import run, run_batch
 from tests.dpig_helpers import (BATCH, TINY, VARIANTS, counters_of, killed_at_update, log_of, make_agent, run_smoke,
                                 run_smoke_batch)
 

@@ -7,8 +7,8 @@ import torch
 import yaml
 
 from algos.core.errors import ConfigError
-from algos.harness.run import run
 from algos.methods.dpig import Member
+from algos.run import run
 from tests.dpig_helpers import VARIANTS, make_agent, run_smoke
 
 
@@ -53,7 +53,8 @@ def test_a_bfloat16_members_bits_do_not_depend_on_its_batch():
 
 
 @pytest.mark.parametrize("algo, overrides, message", [
-    ("bc", [], "implemented for the Ours family .* not bc"),
+    ("bc", [], r"implemented only for the methods config/methods.yaml marks bfloat16 \(ours, ours_nossf, "
+               r"ours_int\), not bc"),
     ("ours", ["dpig.reward_grad_penalty=10.0"], "penalty's double backward is float32 only"),
     ("ours", [], r"this CPU \(x86_64\) has none of the instruction sets AVX512_BF16 or AMX_BF16; use --set "
                  r"common.precision=float32"),
@@ -76,7 +77,7 @@ def test_a_bfloat16_run_records_its_precision_and_its_policy_evaluates_as_it_tra
     """On a CPU without native bfloat16 products (refused there for speed alone) torch emulates them,
     so that the test runs on every CPU."""
     import algos.harness.run
-    from algos.harness.run import evaluate_run
+    from algos.run import evaluate_run
 
     monkeypatch.setattr(algos.harness.run, "bfloat16_missing", lambda device: None)
     out = run_smoke(experts_root, tmp_path, "bf16", extra=["common.precision=bfloat16"])

@@ -12,8 +12,8 @@ import yaml
 from algos.core.config import run_config
 from algos.core.errors import ConfigError, TrainingDiverged
 from algos.data.datasets import sample_dataset
-from algos.harness.run import run
 from algos.methods.dpig import DPIG
+from algos.run import run
 from tests.dpig_helpers import killed_at_update, log_of, run_smoke
 
 
@@ -36,8 +36,8 @@ def _flushes_denormals() -> bool:
 
 @pytest.mark.parametrize("flush", [True, False])
 def test_training_and_evaluation_use_the_run_float_mode(experts_root, tmp_path, monkeypatch, flush):
-    import algos.harness.run
     import algos.methods.dpig
+    import algos.run
     from algos.data.experts import Episode
 
     out = run_smoke(experts_root, tmp_path, "a", extra=[f"common.flush_denormal={str(flush).lower()}"])
@@ -47,7 +47,7 @@ def test_training_and_evaluation_use_the_run_float_mode(experts_root, tmp_path, 
     run_smoke(experts_root, tmp_path, "b", extra=[f"common.flush_denormal={str(flush).lower()}"])
     monkeypatch.setattr(algos.methods.dpig, "rollout_stacked",
                         lambda *args: seen.append(_flushes_denormals()) or [[Episode(0.0, 1, False, 0.0)]])
-    algos.harness.run.evaluate_run(out)
+    algos.run.evaluate_run(out)
     assert seen == [flush, flush] and not _flushes_denormals()
 
 

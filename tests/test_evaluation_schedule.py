@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 import torch
 
-from algos.harness.run import run
+from algos.run import run
 
 # (algo, task, ds, overrides shared by both runs, (often, seldom) evaluation overrides)
 RUNS = {

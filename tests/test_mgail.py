@@ -9,9 +9,9 @@ import torch.nn.functional as F
 
 from algos.core.tasks import make_env
 from algos.harness.context import TIMING_COLUMNS
-from algos.harness.run import run
 from algos.methods.gail import Discriminator
 from algos.methods.mgail import ForwardModel, GaussianPolicy, imagined_return, policy_step
+from algos.run import run
 
 
 def _transitions(n=600, seed=0):

@@ -10,7 +10,7 @@ import yaml
 from algos.core.errors import DatasetError
 from algos.core.performance import expert_hash
 from algos.data.minari_io import export_minari, load_minari
-from algos.harness.run import run
+from algos.run import run
 
 NAME = "dpig-repro/reacher/expert-v0"
 

@@ -2,7 +2,7 @@
 
 import pytest
 
-from algos.harness.run import evaluate_run, run
+from algos.run import evaluate_run, run
 
 SMOKE = {"ours": [], "bc": [], "gail": ["gail.iterations=2", "gail.steps_per_iter=256", "common.eval_every=256"],
          "mgail": ["mgail.iterations=2"]}

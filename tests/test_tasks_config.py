@@ -96,7 +96,17 @@ def test_bad_registry_entry_is_refused_by_name(tmp_path):
                                            "color: red, beyond: true}\n")
     with pytest.raises(ValueError, match=r"'tiny' .* unknown \['beyond'\]"):
         load_methods(tmp_path / "methods.yaml")
+    for extra, message in [("batch_may_differ: [lr]", "'tiny': batch_may_differ needs batched: true"),
+                           ("batched: true, batch_may_differ: lr", "'tiny': batch_may_differ must be a list of keys "
+                                                                   "of its section 'tiny', got 'lr'")]:
+        (tmp_path / "methods.yaml").write_text("tiny: {display: Tiny, section: tiny, module: algos.tiny, "
+                                               f"color: red, {extra}}}\n")
+        with pytest.raises(ValueError, match=message):
+            load_methods(tmp_path / "methods.yaml")
     assert METHODS["dac"].beyond_paper and not METHODS["ours"].beyond_paper
+    assert METHODS["ours_int"].batch_keys == ("dpig.obs_norm", "dpig.max_interactions", "dpig.episodes")
+    assert [m for m in METHODS if METHODS[m].bfloat16] == ["ours", "ours_nossf", "ours_int"]
+    assert METHODS["bc"].batch_keys == () and not METHODS["bc"].bfloat16
 
 
 def test_a_method_that_reads_one_dataset_gets_it_whatever_the_preset():

@@ -34,7 +34,7 @@ def run_path(rule: str, algo: str, seed: int) -> Path:
 
 
 def train() -> None:
-    from algos.harness.run import run, run_batch
+    from algos.run import run, run_batch
 
     for rule in EPISODE_CONSTANT_RULES:
         setting = [f"common.episode_constant={rule}"]

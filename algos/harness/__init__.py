@@ -1,2 +1,3 @@
 """What every method shares: the run context (resume, evaluation schedule, clock, log, checkpoints),
-networks, the replay buffer, ``common.precision``, and the run entry point (``run.py``)."""
+networks, ``common.precision``, and a run directory's bookkeeping (``run.py``) around the method's code,
+which the dispatcher (``algos.run``) calls."""

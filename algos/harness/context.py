@@ -110,7 +110,7 @@ class RunContext:
     :param extra_columns: the method's ``log.csv`` columns after the shared ``LOG_COLUMNS``.
 
     A batch of runs in one process stops its members' clocks itself, each with its share of the CPU
-    time (``algos.methods.dpig.batch``), before it evaluates or checkpoints them.
+    time (the Ours family's batch trainer), before it evaluates or checkpoints them.
     """
 
     def __init__(self, cfg: dict, run_dir: Path, performance: dict, extra_columns: Sequence[str]):

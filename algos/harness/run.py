@@ -1,33 +1,37 @@
 """One training run = one directory: ``results/<preset>/<task>/ds<N>/<algo>/seed<K>/``.
 
 It holds the resolved ``config.yaml``, ``log.csv`` (written when the run ends), the final policy
-``policy.pt``, and while running ``progress.csv`` and ``checkpoint.pt``. Ours-family runs of one task
-and ds may train as one batch in one process (``run_batch``); each keeps its own directory, and its
-``config.yaml`` records the batch (``batch: {size: K, members: [...]}``).
+``policy.pt``, and while running ``progress.csv`` and ``checkpoint.pt``. Runs of batched methods
+(config/methods.yaml) of one task and ds may train as one batch in one process; each keeps its own
+directory, and its ``config.yaml`` records the batch (``batch: {size: K, members: [...]}``).
+
+This module does a run's bookkeeping around its method's code, which the dispatcher (``algos.run``)
+calls: the runs' configs resolved, checked and recorded, finished runs skipped and resumed ones checked
+(``prepare_batch``), a batch's finished logs kept when another member diverges
+(``keeping_finished_logs``), and a finished run's config and the summary of its replayed evaluation.
 """
 
 from __future__ import annotations
 
-import importlib
 import shutil
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
 import torch
 import yaml
 
-from algos.core.config import SECTION, run_config
+from algos.core.config import run_config
 from algos.core.errors import ConfigError, TrainingDiverged
-from algos.core.files import atomic_write_text, dataset_file, run_dir
+from algos.core.files import atomic_write_text, run_dir
 from algos.core.performance import prr, read_performance
 from algos.core.registry import METHODS
-from algos.data.datasets import dataset_sha256, load_dataset
-from algos.data.experts import rollout_episodes
+from algos.data.experts import Episode
 from algos.data.inputs import coordinate_kinds
-# common.demos: minari:<id>, a local Minari dataset
-from algos.data.minari_io import PREFIX as MINARI, load_minari, minari_hash
-from algos.harness.context import float_mode
+from algos.data.run_data import run_dataset, run_dataset_sha256
 from algos.harness.precision import bfloat16_missing
 
 # may differ between a run and its resumption: the dataset's hash is checked on its own (configs written
@@ -35,28 +39,17 @@ from algos.harness.precision import bfloat16_missing
 NOT_COMPARED = ("threads", "batch", "demos_sha256", "deviations")
 # keys added since runs were first written, as those runs had them
 LATER_KEYS = {"precision": "float32", "episode_constant": "data"}
-# what the members of a batch may differ in: a member whose budget ends first leaves the batch
-BATCH_MAY_DIFFER = ("algo", "seed", "dpig.obs_norm", "dpig.max_interactions", "dpig.episodes")
 # A finished member's log.csv, copied when another member of its batch diverged: Snakemake deletes a
 # failed job's outputs, and the rerun restores the copy instead of training the member again.
 KEPT_LOG = "log.kept.csv"
 
 
-def run_dataset(cfg: dict):
-    """The expert dataset a run config names: its task, ds and ``demos`` mode (configs written before
-    the key existed used the deterministic expert's), or the local Minari dataset ``minari:<id>``."""
-    mode = cfg.get("demos", "deterministic")
-    if mode.startswith(MINARI):
-        return load_minari(mode.removeprefix(MINARI), cfg["task"], cfg["ds"])
-    return load_dataset(dataset_file(Path(cfg["experts_root"]) / cfg["task"], mode), cfg["task"], cfg["ds"], mode)
+class Batch(NamedTuple):
+    """The runs of one ``prepare_batch``: what the dispatcher trains."""
 
-
-def run_dataset_sha256(cfg: dict) -> str:
-    """sha256 of the dataset ``run_dataset`` reads: the .npz file's bytes, or the Minari dataset's files."""
-    mode = cfg["demos"]
-    if mode.startswith(MINARI):
-        return minari_hash(mode.removeprefix(MINARI))
-    return dataset_sha256(dataset_file(Path(cfg["experts_root"]) / cfg["task"], mode), cfg["task"], mode)
+    dirs: list[Path]  # every run's directory, in the order of its members
+    todo: list[tuple[dict, Path]]  # (config, directory) of each run to train, its config.yaml written
+    performance: dict | None  # the task's experts/<task>/performance.json; None when nothing is to train
 
 
 def _check_same_config(path: Path, cfg: dict) -> None:
@@ -74,12 +67,6 @@ def _check_same_config(path: Path, cfg: dict) -> None:
                           f"remove the run directory to start it again")
 
 
-def run(algo: str, task: str, ds: int, seed: int, preset: str, out: Path | None = None,
-        threads: int = 1, overrides: list[str] = (), experts_root: Path | None = None) -> Path:
-    """Train ``algo`` on ``task`` with ``ds`` expert trajectories; resume or skip as the directory says."""
-    return run_batch([(algo, seed)], task, ds, preset, [out], threads, overrides, experts_root)[0]
-
-
 def _flat(tree: dict, prefix: str = "") -> dict:
     flat = {}
     for key, value in tree.items():
@@ -90,17 +77,17 @@ def _flat(tree: dict, prefix: str = "") -> dict:
     return flat
 
 
-def check_precision(cfg: dict) -> None:
-    """Refuse ``common.precision: bfloat16`` where it is not implemented or the hardware has no native
+def check_precision(cfg: dict, check_bfloat16: Callable[[dict], None]) -> None:
+    """Refuse ``common.precision: bfloat16`` where it is not implemented (a method the registry does not
+    mark ``bfloat16``, or settings its module's ``check_bfloat16`` refuses) or the hardware has no native
     bfloat16 products (emulated, they would be slower than float32), naming what is missing."""
     if cfg.get("precision", "float32") != "bfloat16":
         return
-    if SECTION[cfg["algo"]] != "dpig":
-        raise ConfigError(f"common.precision: bfloat16 is implemented for the Ours family (ours, ours_nossf, "
-                          f"ours_int) only, not {cfg['algo']}; use --set common.precision=float32")
-    if cfg["dpig"]["reward_grad_penalty"] > 0:
-        raise ConfigError("common.precision: bfloat16 with dpig.reward_grad_penalty > 0: the penalty's double "
-                          "backward is float32 only; use --set common.precision=float32")
+    if not METHODS[cfg["algo"]].bfloat16:
+        marked = ", ".join(name for name, m in METHODS.items() if m.bfloat16)
+        raise ConfigError(f"common.precision: bfloat16 is implemented only for the methods config/methods.yaml "
+                          f"marks bfloat16 ({marked}), not {cfg['algo']}; use --set common.precision=float32")
+    check_bfloat16(cfg)
     missing = bfloat16_missing(cfg["device"])
     if missing:
         raise ConfigError(f"common.precision: bfloat16 needs native bfloat16 matrix products, and {missing}; "
@@ -108,21 +95,21 @@ def check_precision(cfg: dict) -> None:
 
 
 def check_batchable(cfgs: list[dict]) -> None:
-    """Refuse a batch whose runs are not all Ours-family runs that differ only in ``BATCH_MAY_DIFFER``,
-    naming the key that differs."""
+    """Refuse a batch whose runs are not all runs of batched methods that differ only in algo, seed and
+    their methods' ``batch_may_differ`` (config/methods.yaml), naming the key that differs."""
     tag = lambda c: f"{c['algo']} seed{c['seed']}"  # noqa: E731
     for cfg in cfgs:
         if not METHODS[cfg["algo"]].batched:
             batched = ", ".join(name for name, m in METHODS.items() if m.batched)
             raise ConfigError(f"only the methods config/methods.yaml marks batched ({batched}) train as a batch; "
                               f"not {cfg['algo']}")
+    may_differ = ("algo", "seed", *dict.fromkeys(k for c in cfgs for k in METHODS[c["algo"]].batch_keys))
     first = _flat(cfgs[0])
     for cfg in cfgs[1:]:
         flat = _flat(cfg)
-        differ = sorted(k for k in first.keys() | flat.keys()
-                        if k not in BATCH_MAY_DIFFER and first.get(k) != flat.get(k))
+        differ = sorted(k for k in first.keys() | flat.keys() if k not in may_differ and first.get(k) != flat.get(k))
         if differ:
-            raise ConfigError(f"the runs of a batch may differ only in {', '.join(BATCH_MAY_DIFFER)}; "
+            raise ConfigError(f"the runs of a batch may differ only in {', '.join(may_differ)}; "
                               f"{tag(cfgs[0])} and {tag(cfg)} differ in {', '.join(differ)}")
     seen = [tag(c) for c in cfgs]
     if len(set(seen)) < len(seen):
@@ -135,15 +122,16 @@ def _drop_kept_logs(dirs: list[Path]) -> None:
         (out / KEPT_LOG).unlink(missing_ok=True)
 
 
-def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
-              outs: list[Path | None] | None = None, threads: int = 1, overrides: list[str] = (),
-              experts_root: Path | None = None, member_overrides: list[list[str]] | None = None) -> list[Path]:
-    """Train the runs ``members`` ((algo, seed) pairs) of one task and ds in one process: one run of any
-    method, or several runs of batched methods (the Ours family) as one batch (the module's ``train_batch``) that may differ
-    only in ``BATCH_MAY_DIFFER`` (algo, seed, obs_norm and budget). Each run has its own directory (``outs``, default
-    ``run_dir``), resumed or skipped as it says; each run's config.yaml records the batch.
+def prepare_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str, outs: list[Path | None] | None,
+                  threads: int, overrides: list[str], experts_root: Path | None,
+                  member_overrides: list[list[str]] | None, check_bfloat16: Callable[[dict], None]) -> Batch:
+    """Resolve and check the configs of the runs ``members`` ((algo, seed) pairs) of one task and ds, and
+    write the ``config.yaml`` of each run to train. Several runs must be runs of batched methods that
+    may differ only as ``check_batchable`` says. Each run has its own directory (``outs``, default
+    ``run_dir``); a finished one is skipped, a resumed one must have the same settings and dataset.
 
     :param overrides: ``--set KEY=VALUE`` for every run; ``member_overrides``: more for each run.
+    :param check_bfloat16: the method's refusal of settings it cannot train in bfloat16 (``check_precision``).
     """
     outs = outs or [None] * len(members)
     member_overrides = member_overrides or [[] for _ in members]
@@ -152,7 +140,7 @@ def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
     if len(cfgs) > 1:
         check_batchable(cfgs)
     dirs = [Path(out or run_dir(preset, task, ds, algo, seed)) for out, (algo, seed) in zip(outs, members)]
-    todo, digest = [], None
+    todo, digest, performance = [], None, None
     for cfg, out in zip(cfgs, dirs):
         if (out / KEPT_LOG).is_file() and (out / "policy.pt").is_file() and not (out / "log.csv").exists():
             shutil.copyfile(out / KEPT_LOG, out / "log.csv")
@@ -160,7 +148,7 @@ def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
         if experts_root is not None:
             cfg["experts_root"] = str(experts_root)
         cfg["threads"] = threads
-        check_precision(cfg)
+        check_precision(cfg, check_bfloat16)
         if cfg["device"] == "cuda" and not torch.cuda.is_available():
             raise ConfigError("device: cuda was asked for, but torch sees no CUDA device")
         if (out / "log.csv").exists() and (out / "policy.pt").exists():
@@ -175,60 +163,43 @@ def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
         todo.append((cfg, out))
     if not todo:
         _drop_kept_logs(dirs)
-        return dirs
     for cfg, out in todo:
         if METHODS[cfg["algo"]].batched:  # cpu_time_s is a share of the batch's (algos.harness.context.TrainingClock)
             cfg["batch"] = {"size": len(todo), "members": [f"{c['algo']} seed{c['seed']}" for c, _ in todo]}
         out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(out / "config.yaml", yaml.safe_dump(cfg, sort_keys=False))
-    cfg = todo[0][0]
-    dataset = run_dataset(cfg)
-    torch.set_num_threads(threads)
-    method = METHODS[cfg["algo"]]
-    module = importlib.import_module(method.module)
-    with float_mode(cfg["flush_denormal"]):
-        if not method.batched:
-            module.train(cfg, todo[0][1], dataset, performance)
-            return dirs
-        try:
-            module.train_batch([c for c, _ in todo], [out for _, out in todo], dataset, performance)
-        except TrainingDiverged:
-            for _, out in todo:
-                if (out / "log.csv").is_file():
-                    shutil.copyfile(out / "log.csv", out / KEPT_LOG)
-            raise
-        _drop_kept_logs(dirs)
-    return dirs
+    return Batch(dirs, todo, performance)
 
 
-def load_policy(out: Path):
-    """obs (obs_dim,) -> action (act_dim,) of the final policy of the finished run directory ``out``."""
-    out = Path(out)
+@contextmanager
+def keeping_finished_logs(batch: Batch) -> Iterator[None]:
+    """Around a batch's training: if a member diverges, each member's log.csv written so far (a finished
+    member's) is kept as ``KEPT_LOG``, which the rerun restores; once the batch finishes, the kept copies go."""
+    try:
+        yield
+    except TrainingDiverged:
+        for _, out in batch.todo:
+            if (out / "log.csv").is_file():
+                shutil.copyfile(out / "log.csv", out / KEPT_LOG)
+        raise
+    _drop_kept_logs(batch.dirs)
+
+
+def finished_run_config(out: Path) -> dict:
+    """The ``config.yaml`` of the finished run directory ``out``; an error naming the files it lacks."""
     missing = [name for name in ("config.yaml", "log.csv", "policy.pt") if not (out / name).exists()]
     if missing:
         raise FileNotFoundError(f"{out} is not a finished run directory: no {', '.join(missing)}")
-    cfg = yaml.safe_load((out / "config.yaml").read_text())
-    return importlib.import_module(METHODS[cfg["algo"]].module).load_policy(out, cfg), cfg
+    return yaml.safe_load((out / "config.yaml").read_text())
 
 
-def evaluate_run(out: Path, episodes: int | None = None, seed: int | None = None) -> dict:
-    """Evaluate a finished run's final policy; by default with its own evaluation episodes and seeds,
-    which reproduces the last row of its ``log.csv``.
-
-    Returns the returns, their mean and PRR, the episodes' lengths, how many the task ended (a fall)
-    before the time limit, the fraction of the policy's action coordinates at a bound over all its
-    steps, and the last logged mean return.
-    """
-    act, cfg = load_policy(out)
-    episodes, seed = episodes or cfg["eval_episodes"], cfg["eval_seed"] if seed is None else seed
-    module = importlib.import_module(METHODS[cfg["algo"]].module)
-    with float_mode(cfg.get("flush_denormal", False)):  # runs from before the setting kept denormals
-        if hasattr(module, "rollout_policy"):  # a method that evaluates its own way (the Ours family)
-            played = module.rollout_policy(Path(out), cfg, episodes, seed)
-        else:
-            played = rollout_episodes(cfg["task"], act, episodes, seed)
+def evaluation(out: Path, cfg: dict, played: list[Episode], episodes: int, seed: int) -> dict:
+    """What a replay of the finished run ``out`` (config ``cfg``) gives from the ``played`` episodes (of
+    the ``episodes`` asked for, from ``seed``): the returns, their mean and PRR, the episodes' lengths,
+    how many the task ended (a fall) before the time limit, the fraction of the policy's action
+    coordinates at a bound over all its steps, and the last logged mean return."""
     performance = read_performance(Path(cfg["experts_root"]) / cfg["task"])
-    last = pd.read_csv(Path(out) / "log.csv").iloc[-1]
+    last = pd.read_csv(out / "log.csv").iloc[-1]
     returns = [e.ret for e in played]
     mean = float(np.mean(returns))
     return {"returns": returns, "return_mean": mean, "prr": prr(mean, performance),

@@ -24,6 +24,7 @@ checkpoint, so member k computes what a single run with its seed computes.
 
 from pathlib import Path
 
+from algos.core.errors import ConfigError
 from algos.data.experts import Episode, rollout_stacked
 from algos.harness.networks import load_acting, load_deterministic_policy
 from algos.harness.precision import PRODUCTS
@@ -35,6 +36,13 @@ from algos.methods.dpig.stacked import StackedMLP, StackedPolicy, stacked_actor
 load_policy = load_deterministic_policy  # (run_dir, cfg) -> obs -> action of policy.pt
 
 
+def check_bfloat16(cfg: dict) -> None:
+    """Refuse ``common.precision: bfloat16`` with settings the trainer computes in float32 only."""
+    if cfg["dpig"]["reward_grad_penalty"] > 0:
+        raise ConfigError("common.precision: bfloat16 with dpig.reward_grad_penalty > 0: the penalty's double "
+                          "backward is float32 only; use --set common.precision=float32")
+
+
 def rollout_policy(run_dir: Path, cfg: dict, episodes: int, seed: int) -> list[Episode]:
     """Episodes of the run's ``policy.pt`` stepped together, as its training evaluated it (so a run's
     last log row is replayed exactly on the kind of CPU that trained it)."""
@@ -44,5 +52,5 @@ def rollout_policy(run_dir: Path, cfg: dict, episodes: int, seed: int) -> list[E
 
 
 __all__ = ["AVERAGED_POLICY", "DPIG", "FAST", "STAT_NAMES", "Member", "MemberRun", "RMSprop", "StackedMLP",
-           "StackedPolicy", "TFRMSprop", "build_agent", "extra_columns", "load_policy", "max_interactions",
-           "rollout_policy", "stacked_actor", "train_batch"]
+           "StackedPolicy", "TFRMSprop", "build_agent", "check_bfloat16", "extra_columns", "load_policy",
+           "max_interactions", "rollout_policy", "stacked_actor", "train_batch"]

@@ -16,8 +16,8 @@ from algos.data.datasets import Dataset
 from algos.data.inputs import input_stats
 from algos.harness.networks import DeterministicPolicy, ObsNormalizer, mlp
 from algos.harness.precision import PRODUCTS, lowp_products
-from algos.harness.replay import ReplayBuffer
 from algos.methods.dpig.optim import load_optimizer_member, make_optimizer, optimizer_member
+from algos.methods.dpig.replay import ReplayBuffer
 from algos.methods.dpig.stacked import StackedMLP, StackedPolicy, per_member
 
 STAT_NAMES = ("reward_loss", "screening_loss", "policy_loss", "v_mean")  # the order of update()'s values

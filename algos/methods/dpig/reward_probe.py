@@ -26,8 +26,9 @@ from torch import nn
 
 from algos.core.tasks import get_task
 from algos.data.inputs import input_stats
+from algos.data.run_data import run_dataset
 from algos.harness.networks import DeterministicPolicy, ObsNormalizer, mlp
-from algos.harness.run import LATER_KEYS, run_dataset
+from algos.harness.run import LATER_KEYS
 
 PROBES = ("expert's action", "policy's action", "centre of the action box", "uniform random action",
           "another expert state's action")

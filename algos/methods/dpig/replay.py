@@ -6,9 +6,9 @@ import torch
 
 
 class ReplayBuffer:
-    """The FIFO buffers of state-action pairs of K runs trained as a batch (``algos.methods.dpig``):
-    (K, capacity, dim) tensors on ``device``; run k's filled part is its first ``sizes[k]`` rows, and
-    its oldest pair is overwritten first."""
+    """The FIFO buffers of state-action pairs of K runs trained as a batch: (K, capacity, dim) tensors
+    on ``device``; run k's filled part is its first ``sizes[k]`` rows, and its oldest pair is
+    overwritten first."""
 
     def __init__(self, members: int, capacity: int, obs_dim: int, act_dim: int, device: torch.device):
         self.capacity, self.sizes, self.nexts = capacity, [0] * members, [0] * members

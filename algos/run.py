@@ -1,0 +1,96 @@
+"""The run dispatcher: a run's method module, named by the registry (``config/methods.yaml``), trained,
+loaded and replayed. It sits above the methods; ``algos.harness.run`` does the run directory's
+bookkeeping around the calls (one run = one directory, ``results/<preset>/<task>/ds<N>/<algo>/seed<K>/``).
+
+A method's module defines ``train(cfg, run_dir, dataset, performance)`` (a batched one
+``train_batch(cfgs, run_dirs, dataset, performance)``) and ``load_policy(run_dir, cfg)``, and may
+define ``rollout_policy(run_dir, cfg, episodes, seed)`` and ``check_bfloat16(cfg)``
+(docs/adding-a-method.md).
+"""
+
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+from types import ModuleType
+
+import torch
+
+from algos.core.registry import METHODS
+from algos.data.experts import rollout_episodes
+from algos.data.run_data import run_dataset
+from algos.harness.context import float_mode
+from algos.harness.run import evaluation, finished_run_config, keeping_finished_logs, prepare_batch
+
+
+def method_module(algo: str) -> ModuleType:
+    """The module of the registry's method ``algo``."""
+    return importlib.import_module(METHODS[algo].module)
+
+
+def _check_bfloat16(cfg: dict) -> None:
+    """The method's own refusal of bfloat16 settings it cannot train, if its module has one."""
+    check = getattr(method_module(cfg["algo"]), "check_bfloat16", None)
+    if check is not None:
+        check(cfg)
+
+
+def run(algo: str, task: str, ds: int, seed: int, preset: str, out: Path | None = None,
+        threads: int = 1, overrides: list[str] = (), experts_root: Path | None = None) -> Path:
+    """Train ``algo`` on ``task`` with ``ds`` expert trajectories; resume or skip as the directory says."""
+    return run_batch([(algo, seed)], task, ds, preset, [out], threads, overrides, experts_root)[0]
+
+
+def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
+              outs: list[Path | None] | None = None, threads: int = 1, overrides: list[str] = (),
+              experts_root: Path | None = None, member_overrides: list[list[str]] | None = None) -> list[Path]:
+    """Train the runs ``members`` ((algo, seed) pairs) of one task and ds in one process: one run of any
+    method, or several runs of batched methods (the Ours family) as one batch (the module's
+    ``train_batch``) that may differ only in algo, seed and their methods' ``batch_may_differ`` (obs_norm
+    and budget). Each run has its own directory (``outs``, default ``run_dir``), resumed or skipped as it
+    says; each run's config.yaml records the batch. Returns every run's directory.
+
+    :param overrides: ``--set KEY=VALUE`` for every run; ``member_overrides``: more for each run.
+    """
+    batch = prepare_batch(members, task, ds, preset, outs, threads, overrides, experts_root, member_overrides,
+                          _check_bfloat16)
+    if not batch.todo:
+        return batch.dirs
+    cfg, out = batch.todo[0]
+    dataset = run_dataset(cfg)
+    torch.set_num_threads(threads)
+    module = method_module(cfg["algo"])
+    with float_mode(cfg["flush_denormal"]):
+        if not METHODS[cfg["algo"]].batched:
+            module.train(cfg, out, dataset, batch.performance)
+            return batch.dirs
+        with keeping_finished_logs(batch):
+            module.train_batch([c for c, _ in batch.todo], [o for _, o in batch.todo], dataset, batch.performance)
+    return batch.dirs
+
+
+def load_policy(out: Path):
+    """obs (obs_dim,) -> action (act_dim,) of the final policy of the finished run directory ``out``,
+    and the run's config."""
+    out = Path(out)
+    cfg = finished_run_config(out)
+    return method_module(cfg["algo"]).load_policy(out, cfg), cfg
+
+
+def evaluate_run(out: Path, episodes: int | None = None, seed: int | None = None) -> dict:
+    """Evaluate a finished run's final policy; by default with its own evaluation episodes and seeds,
+    which reproduces the last row of its ``log.csv``.
+
+    Returns the returns, their mean and PRR, the episodes' lengths, how many the task ended (a fall)
+    before the time limit, the fraction of the policy's action coordinates at a bound over all its
+    steps, and the last logged mean return (``algos.harness.run.evaluation``).
+    """
+    act, cfg = load_policy(out)
+    episodes, seed = episodes or cfg["eval_episodes"], cfg["eval_seed"] if seed is None else seed
+    module = method_module(cfg["algo"])
+    with float_mode(cfg.get("flush_denormal", False)):  # runs from before the setting kept denormals
+        if hasattr(module, "rollout_policy"):  # a method that evaluates its own way (the Ours family)
+            played = module.rollout_policy(Path(out), cfg, episodes, seed)
+        else:
+            played = rollout_episodes(cfg["task"], act, episodes, seed)
+    return evaluation(Path(out), cfg, played, episodes, seed)
