@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from algos.core.errors import ConfigError
+from algos.core.files import run_subdir
 from algos.core.registry import METHODS
 from algos.core.tasks import TASKS
 
@@ -88,7 +89,7 @@ def member_dirs(out: Path | None, members: list[tuple[str, int]]) -> list[Path |
         return dirs
     if len(members) == 1:
         return [out]
-    return [out / algo / f"seed{seed}" if out else None for algo, seed in members]
+    return [out / run_subdir(algo, seed) if out else None for algo, seed in members]
 
 
 def seed_list(text: str) -> list[int]:

@@ -31,6 +31,7 @@ import torch
 
 import algos.methods.dpig.batch as batch
 from algos.core.config import run_config
+from algos.core.files import run_dir, run_subdir
 from algos.data.run_data import run_dataset
 from algos.harness.context import RunContext
 from algos.harness.networks import load_acting, module_actor
@@ -40,7 +41,7 @@ from algos.run import run_batch
 from benchmarks.bench_dpig_update import floor_time, gemm_shapes
 
 TASK, DS, PRESET = "hopper", 4, "six_tasks"
-TRAINED = Path("results") / PRESET / TASK / f"ds{DS}" / "ours" / "seed0"  # a policy with long episodes
+TRAINED = run_dir(PRESET, TASK, DS, "ours", 0)  # a policy with long episodes
 
 
 def cpu_name() -> str:
@@ -113,7 +114,7 @@ def whole_run(k: int, interactions: int, threads: int) -> tuple[float, dict[str,
     with tempfile.TemporaryDirectory() as tmp, instrumented(timers):
         start = time.process_time()
         run_batch([("ours", seed) for seed in range(k)], TASK, DS, PRESET,
-                  [Path(tmp) / f"seed{seed}" for seed in range(k)], threads,
+                  [Path(tmp) / run_subdir("ours", seed) for seed in range(k)], threads,
                   [f"dpig.max_interactions={interactions}"])
         total = time.process_time() - start
     parts = dict(timers.seconds)

@@ -14,9 +14,9 @@ rule study_run:
     input:
         perf=f"{EXPERTS}/{{task}}/performance.json",
         demos=lambda w: dataset_input(study_plan.demos_path(P, w.task, w.variant),
-                                      [run_path(w.task, w.ds, f"{w.algo}-{w.variant}", w.seed)]),
+                                      [run_path(w.task, w.ds, study_plan.variant_algo(w.algo, w.variant), w.seed)]),
     output:
-        ensure(run_path("{task}", "{ds}", "{algo}-{variant}", "{seed}"), non_empty=True),
+        ensure(run_path("{task}", "{ds}", study_plan.variant_algo("{algo}", "{variant}"), "{seed}"), non_empty=True),
     wildcard_constraints:
         algo="|".join(STUDY_SINGLE_ALGOS),
         variant=r"[a-z0-9_]+",
@@ -43,8 +43,7 @@ rule study_run:
 
 for members in STUDY_BATCHES:
     first = members[0]
-    # each run's directory, filled in per run by `algos run`
-    out_template = shlex.quote(f"{first.out.parent.parent}/{{algo}}-{first.variant}/seed{{seed}}")
+    out_template = shlex.quote(first.out_template)  # each run's directory, filled in per run by `algos run`
     seeds = ",".join(str(run.seed) for run in members)
     BATCH_JOBS.append(BatchJob(
         name=f"study_batch_{first.task}_ds{first.ds}_{first.algo}-{first.variant}",

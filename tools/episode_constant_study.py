@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from algos.core.files import run_subdir
 from algos.data.inputs import EPISODE_CONSTANT_RULES
 
 ROOT = Path("results/notes/episode_constant")
@@ -30,7 +31,7 @@ DECISION = (
 
 
 def run_path(rule: str, algo: str, seed: int) -> Path:
-    return ROOT / rule / algo / f"seed{seed}"
+    return ROOT / rule / run_subdir(algo, seed)
 
 
 def train() -> None:

@@ -1,5 +1,8 @@
 """Small file helpers shared by every module: atomic writes and checkpoints, a run directory's path and
-file names, and an expert dataset's file name. No torch at import: the Snakefile reads these names."""
+file names, and an expert dataset's file name. No torch at import: the Snakefile reads these names.
+
+A run's directory is spelled here only: ``run_dir``, ``preset_run_dir`` below a given preset folder,
+and ``run_subdir`` for its part below a (task, ds) cell."""
 
 from __future__ import annotations
 
@@ -14,14 +17,6 @@ from algos.core.errors import DatasetError
 PARTIAL_LOG = "partial_log.csv"
 POLICY_MODES = ("deterministic", "stochastic")  # the expert datasets a task has (common.demos)
 ROOT = Path(__file__).resolve().parents[2]  # the repository: config/ lives here
-# What the claims (algos.analysis.claims) read beside each preset's own tables: the study's summary;
-STUDY_CSV = Path("results") / "study" / "study.csv"
-# the GAIL the paper compared with (the paper preset: 50,000 pairs per iteration), Hopper ds 4 seed 0:
-# the finished run, or the note of a run stopped before its budget: at its first evaluation with
-# PRR >= 1 (the study's stop rule: PRR 1 or the budget), or early.
-PAPER_GAIL_RUN = Path("results") / "paper" / "hopper" / "ds4" / "gail" / "seed0" / "log.csv"
-PAPER_GAIL_NOTE = Path("results") / "notes" / "hopper" / "ds4" / "gail_paper_settings" / "seed0" / PARTIAL_LOG
-CLAIM_SOURCES = (STUDY_CSV, PAPER_GAIL_RUN, PAPER_GAIL_NOTE)  # read beside each preset's own tables
 
 
 def dataset_file(expert_dir: Path | str, mode: str = "deterministic") -> Path:
@@ -65,6 +60,27 @@ def save_checkpoint(state: dict, path: Path | str) -> None:
     os.replace(tmp, path)
 
 
-def run_dir(preset: str, task: str, ds: int, algo: str, seed: int) -> Path:
-    """A run's directory, relative to the repository: ``results/<preset>/<task>/ds<N>/<algo>/seed<K>``."""
-    return Path("results") / preset / task / f"ds{ds}" / algo / f"seed{seed}"
+def run_subdir(algo: str, seed: int | str) -> Path:
+    """A run's directory below its (task, ds) cell: ``<algo>/seed<K>``; with ``"{seed}"``, a template."""
+    return Path(algo) / f"seed{seed}"
+
+
+def preset_run_dir(preset_dir: Path, task: str, ds: int | str, algo: str, seed: int | str) -> Path:
+    """A run's directory in the preset folder ``preset_dir``: ``<preset_dir>/<task>/ds<N>/<algo>/seed<K>``."""
+    return Path(preset_dir) / task / f"ds{ds}" / run_subdir(algo, seed)
+
+
+def run_dir(preset: str, task: str, ds: int | str, algo: str, seed: int | str) -> Path:
+    """A run's directory, relative to the repository: ``results/<preset>/<task>/ds<N>/<algo>/seed<K>``;
+    with ``"{task}"``-style arguments, a template."""
+    return preset_run_dir(Path("results") / preset, task, ds, algo, seed)
+
+
+# What the claims (algos.analysis.claims) read beside each preset's own tables: the study's summary;
+STUDY_CSV = Path("results") / "study" / "study.csv"
+# the GAIL the paper compared with (the paper preset: 50,000 pairs per iteration), Hopper ds 4 seed 0:
+# the finished run, or the note of a run stopped before its budget: at its first evaluation with
+# PRR >= 1 (the study's stop rule: PRR 1 or the budget), or early.
+PAPER_GAIL_RUN = run_dir("paper", "hopper", 4, "gail", 0) / "log.csv"
+PAPER_GAIL_NOTE = run_dir("notes", "hopper", 4, "gail_paper_settings", 0) / PARTIAL_LOG
+CLAIM_SOURCES = (STUDY_CSV, PAPER_GAIL_RUN, PAPER_GAIL_NOTE)  # read beside each preset's own tables

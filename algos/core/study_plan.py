@@ -27,11 +27,16 @@ import pandas as pd
 import yaml
 
 from algos.core.errors import ConfigError
-from algos.core.files import PARTIAL_LOG, dataset_file
+from algos.core.files import PARTIAL_LOG, dataset_file, preset_run_dir
 from algos.core.registry import METHODS
 
 ROOT = Path("results") / "study"
 PHASE_SEP = "__"
+
+
+def variant_algo(algo: str, variant: str) -> str:
+    """The ``<algo>`` of the run directories of ``algo`` with ``variant``'s changes: ``<algo>-<variant>``."""
+    return f"{algo}-{variant}"
 
 
 @dataclass(frozen=True)
@@ -47,7 +52,13 @@ class StudyRun:
 
     @property
     def out(self) -> Path:
-        return ROOT / self.task / f"ds{self.ds}" / f"{self.algo}-{self.variant}" / f"seed{self.seed}"
+        return preset_run_dir(ROOT, self.task, self.ds, variant_algo(self.algo, self.variant), self.seed)
+
+    @property
+    def out_template(self) -> str:
+        """The ``--out`` template of a batch job of this run's cell and variant: its runs' directories,
+        naming ``{algo}`` and ``{seed}`` (filled in per run by ``algos run``)."""
+        return str(preset_run_dir(ROOT, self.task, self.ds, variant_algo("{algo}", self.variant), "{seed}"))
 
 
 def variant_changes(study: dict, variant: str) -> list[str]:
