@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from algos.core.errors import ConfigError
+from algos.core.files import run_subdir
 from algos.core.registry import METHODS
 from algos.core.tasks import TASKS
 
@@ -88,7 +89,7 @@ def member_dirs(out: Path | None, members: list[tuple[str, int]]) -> list[Path |
         return dirs
     if len(members) == 1:
         return [out]
-    return [out / algo / f"seed{seed}" if out else None for algo, seed in members]
+    return [out / run_subdir(algo, seed) if out else None for algo, seed in members]
 
 
 def seed_list(text: str) -> list[int]:
@@ -105,7 +106,7 @@ def seed_list(text: str) -> list[int]:
 
 
 def cmd_run(args) -> None:
-    from algos.harness.run import run_batch
+    from algos.run import run_batch
 
     algos, seeds = args.algo.split(","), args.seed
     members = [(algo, seed) for algo in algos for seed in seeds]
@@ -114,7 +115,7 @@ def cmd_run(args) -> None:
 
 
 def cmd_evaluate_run(args) -> None:
-    from algos.harness.run import evaluate_run
+    from algos.run import evaluate_run
 
     _threads(args)
     result = evaluate_run(args.run, args.episodes, args.seed)
