@@ -145,6 +145,24 @@ def test_a_bad_seed_on_the_command_line_names_the_option_and_writes_nothing(seed
     assert not (tmp_path / "run").exists()
 
 
+@pytest.mark.parametrize("option, value, message", [
+    ("--ds", "5", "--ds: ds 5 is not one of reacher's dataset sizes [4, 11, 18, 25]"),
+    ("--algo", "dagger", "--algo: unknown algorithm 'dagger'"),
+    ("--task", "pendulum", "argument --task: invalid choice: 'pendulum'")])
+def test_a_bad_ds_algo_or_task_on_the_command_line_names_the_option_and_writes_nothing(option, value, message,
+                                                                                      tmp_path, capsys):
+    from algos.cli import main
+
+    args = {"--algo": "ours", "--task": "reacher", "--ds": "4", option: value}
+    argv = ["run", *[x for pair in args.items() for x in pair], "--out", str(tmp_path / "run")]
+    try:
+        assert main(argv) != 0
+    except SystemExit as refused:  # argparse's own refusal
+        assert refused.code != 0
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()
+
+
 @pytest.mark.parametrize("command", [["evaluate-expert", "--task", "reacher"], ["demos", "--task", "reacher"]])
 def test_a_committed_expert_output_is_not_overwritten_without_force(command, tmp_path, capsys):
     """The README's examples write no committed file: an existing performance.json or dataset is

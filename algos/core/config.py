@@ -116,10 +116,10 @@ def run_config(preset_name: str, algo: str, task: str, ds: int, seed: int,
                overrides: list[str] = ()) -> dict:
     """The resolved settings of one run, as written to its ``config.yaml``."""
     if algo not in ALGOS:
-        raise ConfigError(f"unknown algorithm {algo!r}; known: {', '.join(ALGOS)}")
+        raise ConfigError(f"--algo: unknown algorithm {algo!r}; known: {', '.join(ALGOS)}")
     spec = get_task(task)
     if ds not in spec.dataset_sizes:
-        raise ConfigError(f"ds {ds} is not one of {task}'s dataset sizes {list(spec.dataset_sizes)}")
+        raise ConfigError(f"--ds: ds {ds} is not one of {task}'s dataset sizes {list(spec.dataset_sizes)}")
     preset = copy.deepcopy(load_preset(preset_name))
     section = SECTION[algo]
     if section not in preset:
