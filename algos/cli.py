@@ -146,64 +146,19 @@ def cmd_export_minari(args) -> None:
 
 
 def cmd_report(args) -> None:
-    from algos.analysis import reports
+    """Report ``args.what`` of config/reports.yaml: its function called with the options given, the
+    others at their defaults (where the workflow writes and reads its files for the preset)."""
+    import importlib
 
-    if args.what == "results":  # docs/results.md from the committed reports of every preset
-        from algos.analysis.results_page import render
-        from algos.core.files import atomic_write_text
+    from algos.core.report_registry import REPORTS, call_arguments, command_options
 
-        out = args.out or Path("docs/results.md")
-        atomic_write_text(out, render())
-        print(f"[report] wrote {out}")
-        return
-    if args.what == "readme":
-        from algos.analysis.readme import update_readme
-
-        changed = update_readme(args.out or "README.md")
-        print(f"[report] README's Table 2 and Claims blocks {'rewritten' if changed else 'already up to date'}")
-        return
-    if args.out is None:
-        raise ValueError(f"report {args.what} needs --out")
-    if args.what == "study":
-        from algos.analysis import study
-        from algos.core.config import load_preset
-
-        out = Path(args.out)
-        study.write_report(load_preset(args.preset), out / "study.md", out / "study.csv", args.figure)
-        print(f"[report] wrote {out / 'study.md'}, {out / 'study.csv'} and {args.figure}.{{png,pdf}}")
-        return
-    if args.what == "precision":  # the study's bfloat16 check
-        from algos.analysis import precision
-        from algos.core.config import load_preset
-
-        precision.write_report(load_preset(args.preset), Path(args.out), Path(args.figure))
-        print(f"[report] wrote {args.out} and {args.figure}.{{png,pdf}}")
-        return
-    if args.what == "comparison":
-        out = Path(args.out)
-        reports.comparison_report(args.preset, out.with_suffix(".md"), out)
-        print(f"[report] wrote {out}.md and {out}.{{png,pdf}}")
-        return
-    if args.what == "aggregate":  # --out: the Markdown file; --figure: the figure's stem
-        from algos.analysis.aggregate import aggregate_report
-
-        aggregate_report(args.preset, Path(args.out), Path(args.figure))
-        print(f"[report] wrote {args.out} and {args.figure}.{{png,pdf}}")
-        return
-    from algos.analysis import figures
-
-    algos = args.algos.split(",") if args.algos else None
-    if args.what == "figure1":
-        figures.curve_figure(args.preset, args.out, algos or ["ours", "ours_nossf", "ours_int", "bc", "gail"],
-                             title="Figure 1: PRR against interactions")
-    elif args.what == "figure2":
-        figures.curve_figure(args.preset, args.out, algos or ["ours", "mgail"], tasks=["hopper"],
-                             title="Figure 2: Ours and MGAIL on Hopper")
-    elif args.what == "tables":
-        reports.write_tables(args.preset, args.out)
-    else:
-        reports.paper_tables(args.preset, args.out, args.tables)
-    print(f"[report] wrote {args.out}")
+    report = REPORTS[args.what]
+    given = {name: value for name, value in vars(args).items() if name in command_options(REPORTS) and value is not None}
+    if "algos" in given:
+        given["algos"] = given["algos"].split(",")
+    kwargs = call_arguments(REPORTS, args.what, given)
+    getattr(importlib.import_module(report.module), report.function)(**kwargs)
+    print(f"[report] wrote {', '.join(report.files(kwargs))}")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -300,20 +255,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
     p.set_defaults(func=cmd_probe_reward)
 
-    p = sub.add_parser("report", help="figures and tables from the finished runs of a preset")
-    p.add_argument("what", choices=["figure1", "figure2", "tables", "paper_tables", "readme", "study", "comparison",
-                                       "aggregate", "precision", "results"])
-    p.add_argument("--preset", default=default, help=f"default {default} (config/config.yaml's)")
+    from algos.core.report_registry import REPORTS, read_reports
+
+    p = sub.add_parser("report", help="figures and tables from the finished runs of a preset (config/reports.yaml)")
+    p.add_argument("what", choices=list(REPORTS))
+    p.add_argument("--preset", default=None, help=f"default {default} (config/config.yaml's)")
+
+    def takers(option: str) -> str:
+        return ", ".join(name for name, r in REPORTS.items() if option in r.options)
+
+    def written(option: str) -> str:
+        return "; ".join(f"{name}: {r.output(option).kind}" for name, r in REPORTS.items() if r.output(option))
+
     p.add_argument("--out", type=Path, default=None,
-                   help="figure: path without suffix (.png and .pdf are written); tables: a folder; "
-                        "paper_tables: the markdown file; readme: the README (default README.md) whose "
-                        "Table 2 block is rewritten from experts/; study: the folder of study.md and study.csv; "
-                        "comparison: the path without suffix of its .md, .png and .pdf; aggregate and precision: "
-                        "the markdown file")
-    p.add_argument("--figure", type=Path, default=Path("figures/study_hopper"),
-                   help="study, aggregate, precision: the figure's path without suffix (default figures/study_hopper)")
-    p.add_argument("--tables", type=Path, default=None, help="paper_tables: folder of the table CSVs")
-    p.add_argument("--algos", default=None, help="comma-separated methods to draw (default: the figure's)")
+                   help="where the report writes (default: where the workflow writes it for the preset), "
+                        f"{written('out')}")
+    p.add_argument("--figure", type=Path, default=None,
+                   help=f"the figure beside the report's --out (default: the workflow's): {written('figure')}")
+    for name in read_reports(REPORTS):
+        p.add_argument(f"--{name}", type=Path, default=None,
+                       help=f"{takers(name)}: the {name} report's output, {REPORTS[name].output('out').kind} "
+                            "(default: where it writes it for the preset)")
+    p.add_argument("--algos", default=None,
+                   help=f"{takers('algos')}: comma-separated methods to draw (default: the report's)")
     p.set_defaults(func=cmd_report)
     return parser
 

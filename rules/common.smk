@@ -4,9 +4,10 @@ import subprocess
 import time
 from typing import NamedTuple
 
-from algos.core.config import load_preset, report_paths, runs_on, stopped_cells
+from algos.core.config import load_preset, runs_on, stopped_cells
 from algos.core.files import CLAIM_SOURCES, dataset_file, run_dir
 from algos.core.registry import METHODS
+from algos.core.report_registry import READS, REPORTS
 from algos.core.tasks import get_task
 
 
@@ -51,15 +52,9 @@ def demos_file(algo):
     return dataset_file("", METHODS[algo].demos).name if METHODS[algo].demos else DEMOS_FILE
 
 
-RESULTS = f"results/{PRESET}"
 LOGS = f"logs/{PRESET}"
-# The default preset (config/config.yaml) writes the top-level figures and paper_tables.md; others
-# write under results/<preset>/.
-PAPER_TABLES, FIGURES = report_paths(PRESET)
-FIGURE1_ALGOS = [a for a in P["algos"] if a != "mgail"]
 PRESET_FLAG = f"--preset {PRESET}" if "experts" in P else ""  # a preset's own (tiny) experts
 ENV = "../envs/dpig.yaml"
-HAS_FIGURE2 = "mgail" in P["algos"] and "hopper" in P["tasks"]
 
 
 wildcard_constraints:
@@ -138,10 +133,61 @@ def input_folder(wildcards, input):
     return os.path.dirname(input[0])
 
 
-def output_stem(wildcards, output):
-    return os.path.splitext(output[0])[0]
-
-
 # Slurm runtimes (minutes): generous for the paper preset, whose runs are long.
 RUN_MINUTES = {"smoke": 10, "laptop": 120}.get(PRESET, 48 * 60)
 EXPERT_MINUTES = 10 if PRESET == "smoke" else 300
+
+
+# The inputs of the report rules (rules/reports.smk): the files of each thing a report of
+# config/reports.yaml may read.
+def report_runs(report):
+    """The preset's runs of the report's methods (all of the preset's where it names none) on its tasks."""
+    return grid(report.methods(P) or P["algos"], report.arguments.get("tasks"))
+
+
+def expert_files(report):
+    return [f"{EXPERTS}/{task}/performance.json" for task in P["tasks"]]
+
+
+def claim_sources(report):
+    """The study's table and the paper-settings GAIL (algos/analysis/claims.py), where they exist."""
+    return [str(path) for path in CLAIM_SOURCES if path.is_file()]
+
+
+def compared_runs(report):
+    """The `compare_with` preset's runs of its listed methods, on this preset's tasks and dataset sizes."""
+    other = load_preset(P["compare_with"]["preset"])
+    return [run_path(t, ds, a, s, other["name"]) for t in P["tasks"] if t in other["tasks"]
+            for ds in P["ds"][t] if ds in other["ds"][t] for a in P["compare_with"]["algos"] for s in other["seeds"]]
+
+
+def study_runs(report):
+    return [f"{run.out}/log.csv" for run in STUDY_RUNS]
+
+
+def precision_runs(report):
+    """The study's runs that its bfloat16 check compares: the base and the variant, seed for seed."""
+    check = P["study"]["precision"]
+    return [f"{run.out}/log.csv" for run in STUDY_RUNS if run.algo == check["algo"] and run.task in check["tasks"]
+            and run.variant in (check["base"], check["variant"])]
+
+
+READ_FILES = {"runs": report_runs, "experts": expert_files, "claim_sources": claim_sources,
+              "compared_runs": compared_runs, "study_runs": study_runs, "precision_runs": precision_runs}
+assert set(READ_FILES) == set(READS), "every input a report may read (algos/core/report_registry.py) has its files here"
+
+
+def report_files(name):
+    """The files that report ``name`` writes for the preset (its marker aside)."""
+    return REPORTS[name].files(REPORTS[name].paths(PRESET))
+
+
+def report_inputs(report):
+    return [path for read in report.reads for path in (report_files(read) if read in REPORTS else READ_FILES[read](report))]
+
+
+def report_marker(report):
+    """Its marker output (not committed): always (done), or while any of its runs is missing (unfinished)."""
+    if report.marker == "done":
+        return {"marker": touch(f"{LOGS}/{report.rule}.done")}
+    return unfinished_marker(report.rule, report_runs(report)) if report.marker == "unfinished" else {}

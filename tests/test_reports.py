@@ -74,7 +74,7 @@ def test_comparison_puts_dac_beside_the_other_presets_methods(tmp_path, monkeypa
         _fake_run(tmp_path, "laptop", "reacher", 4, "mgail", seed, [0.0, 1.0], every=1000)  # not compared
         _fake_run(tmp_path, "dac", "reacher", 25, "dac", seed, [0.0, 0.95], every=20_000)  # 0.9 at 20k
         _fake_run(tmp_path, "laptop", "reacher", 25, "gail", seed, [0.0, 0.5, 0.6], every=150_000)  # never
-    comparison_report("dac", tmp_path / "cmp.md", tmp_path / "cmp")
+    comparison_report("dac", tmp_path / "cmp")
     text = (tmp_path / "cmp.md").read_text()
     assert (tmp_path / "cmp.png").is_file() and (tmp_path / "cmp.pdf").is_file()
     final = text.split("## Final PRR")[1].split("##")[0]
@@ -97,7 +97,7 @@ def _log_run(root, task, algo, seed, prr, prr_avg=None, every=5000, preset="six_
     (the preset's settings with ``overrides``)."""
     from algos.core.config import run_config
 
-    ds = 80 if task == "humanoid" else 4
+    ds = load_preset(preset)["ds"][task][0]  # the preset's first dataset size of the task
     out = root / "results" / preset / task / f"ds{ds}" / algo / f"seed{seed}"
     out.mkdir(parents=True, exist_ok=True)
     config = run_config(preset, algo, task, ds, seed, overrides)
@@ -208,3 +208,76 @@ def test_the_readmes_claims_block_is_the_default_presets_verdicts():
     assert block == "\n" + readme_claims(default_preset()), "run `python -m algos report readme`"
     cells = [line for line in block.splitlines() if line.startswith("| ") and not line.startswith("| all cells")]
     assert cells and all(line in Path(report_paths(default_preset())[0]).read_text() for line in cells)
+
+
+def test_the_report_registry_refuses_a_bad_entry_by_name(tmp_path):
+    """config/reports.yaml is validated when it is loaded: a missing or unknown field, and an unknown
+    input, need, option or method, names the report and what is wrong."""
+    import pytest
+
+    from algos.core.report_registry import load_reports
+
+    good = {"module": "m", "function": "f", "outputs": {"out": {"path": "{results}/x.md"}}, "options": ["preset"],
+            "all": True}
+    cases = [({k: v for k, v in good.items() if k != "all"}, "missing ['all']"),
+             ({**good, "colour": "red"}, "unknown ['colour']"),
+             ({**good, "outputs": {"table": {"path": "x"}}}, "outputs.table"),
+             ({**good, "outputs": {"out": {"path": "{result}/x"}}}, "unknown placeholder 'result'"),
+             ({**good, "reads": ["logs"]}, "reads: unknown inputs ['logs']"),
+             ({**good, "needs": ["gpu"]}, "needs: unknown needs ['gpu']"),
+             ({**good, "options": ["preset", "algos"]}, "algos needs an algos argument"),
+             ({**good, "options": []}, "takes the preset"),
+             ({**good, "reads": ["runs"], "options": ["preset", "runs"]}, "options: unknown options ['runs']"),
+             ({**good, "arguments": {"algos": ["ours", "nope"]}}, "arguments.algos"),
+             ({**good, "marker": "unfinished"}, "marker"),
+             ({**good, "rule": False}, "without a rule")]
+    for entry, message in cases:
+        (tmp_path / "reports.yaml").write_text(yaml.safe_dump({"tiny": entry}))
+        with pytest.raises(ValueError, match=message.replace("[", r"\[").replace("]", r"\]")) as err:
+            load_reports(tmp_path / "reports.yaml")
+        assert "'tiny'" in str(err.value)
+
+
+def test_a_report_writes_and_reads_where_the_workflow_does_unless_told(tmp_path):
+    """Without --out or --tables, a report's files are the workflow's for the preset; the rule's
+    command passes every option at those defaults; an option the report does not take is refused."""
+    import pytest
+
+    from algos.core.report_registry import REPORTS, call_arguments, command_flags
+
+    laptop = call_arguments(REPORTS, "figure1", {"preset": "laptop"})
+    assert laptop == {"preset": "laptop", "out": Path("results/laptop/figures/figure1"), "title": laptop["title"],
+                      "algos": [a for a in load_preset("laptop")["algos"] if a != "mgail"]}
+    assert call_arguments(REPORTS, "figure2", {"algos": ["ours"], "out": tmp_path / "f"})["algos"] == ["ours"]
+    assert (command_flags(REPORTS, "paper_tables", "six_tasks")
+            == "--preset six_tasks --tables results/six_tasks --out paper_tables.md")
+    assert command_flags(REPORTS, "study", "study") == "--preset study --out results/study --figure figures/study_hopper"
+    with pytest.raises(ValueError, match="report tables takes no --figure; its options: --out, --preset"):
+        call_arguments(REPORTS, "tables", {"figure": tmp_path / "x"})
+
+
+def test_a_new_report_is_its_function_and_one_registry_entry(tmp_path, monkeypatch, capsys):
+    """docs/adding-a-report.md's example: its module (docs/examples/seed_counts.py, as if copied into
+    algos/analysis/) and its entry of the page, added to a copy of the registry, make a report of the
+    command line, called with its options, that writes where it was told."""
+    import importlib.util
+    import re
+    import sys
+
+    from algos.cli import main
+    from algos.core import report_registry
+
+    spec = importlib.util.spec_from_file_location("algos.analysis.seed_counts", "docs/examples/seed_counts.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    monkeypatch.setitem(sys.modules, "algos.analysis.seed_counts", module)
+    block = re.search(r"<!-- merge-into: config/reports.yaml -->\n```yaml\n(.*?)```",
+                      Path("docs/adding-a-report.md").read_text(), flags=re.S).group(1)
+    registry = {**yaml.safe_load(report_registry.REGISTRY.read_text()), **yaml.safe_load(block)}
+    (tmp_path / "reports.yaml").write_text(yaml.safe_dump(registry))
+    monkeypatch.setattr(report_registry, "REPORTS", report_registry.load_reports(tmp_path / "reports.yaml"))
+    assert main(["report", "seed_counts", "--preset", "laptop", "--out", str(tmp_path / "counts.md")]) == 0
+    assert f"[report] wrote {tmp_path / 'counts.md'}" in capsys.readouterr().out
+    assert "| hopper | 4 | Ours | 3 | 30,000-30,000 |" in (tmp_path / "counts.md").read_text()
+    assert main(["report", "seed_counts", "--algos", "ours", "--out", str(tmp_path / "x.md")]) == 2
+    assert "report seed_counts takes no --algos" in capsys.readouterr().err

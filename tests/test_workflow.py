@@ -41,24 +41,33 @@ def _merge(into, extra):
             into[key] = value
 
 
-def add_method_as_documented(repo: Path) -> None:
-    """The steps of docs/adding-a-method.md: the example module, then every block of the page that
-    follows a `merge-into` marker, merged into the file it names."""
-    doc = (REPO / "docs" / "adding-a-method.md").read_text()
-    shutil.copy2(REPO / "docs" / "examples" / "mean_action.py", repo / "algos" / "methods" / "mean_action.py")
+def follow_doc(repo: Path, page: str, example: str, to: str) -> set[str]:
+    """The steps of docs/<page>: the example module docs/examples/<example> copied to <to>, then every
+    block of the page that follows a `merge-into` marker merged into the file it names; those files."""
+    doc = (REPO / "docs" / page).read_text()
+    shutil.copy2(REPO / "docs" / "examples" / example, repo / to)
     blocks = re.findall(r"<!-- merge-into: (\S+) -->\n```yaml\n(.*?)```", doc, flags=re.S)
-    assert {name for name, _ in blocks} == {"config/methods.yaml", "config/schema.yaml",
-                                            "config/presets/smoke.yaml"}
     for name, block in blocks:
         data = yaml.safe_load((repo / name).read_text())
         _merge(data, yaml.safe_load(block))
         (repo / name).write_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True))
+    return {name for name, _ in blocks}
+
+
+def add_method_as_documented(repo: Path) -> None:
+    assert follow_doc(repo, "adding-a-method.md", "mean_action.py", "algos/methods/mean_action.py") == {
+        "config/methods.yaml", "config/schema.yaml", "config/presets/smoke.yaml"}
+
+
+def add_report_as_documented(repo: Path) -> None:
+    assert follow_doc(repo, "adding-a-report.md", "seed_counts.py", "algos/analysis/seed_counts.py") == {
+        "config/reports.yaml"}
 
 
 @pytest.fixture(scope="module")
 def smoke_dag(tmp_path_factory) -> tuple[Path, subprocess.CompletedProcess]:
-    """A copy of the repository with the documented example method added, after the smoke DAG ran
-    there with the default profile's cores (no --cores)."""
+    """A copy of the repository with the documented example method and report added, after the smoke
+    DAG ran there with the default profile's cores (no --cores)."""
     dst = tmp_path_factory.mktemp("repo")
     for name in COPIED:
         src = REPO / name
@@ -68,6 +77,7 @@ def smoke_dag(tmp_path_factory) -> tuple[Path, subprocess.CompletedProcess]:
         elif src.exists():
             shutil.copy2(src, dst / name)
     add_method_as_documented(dst)
+    add_report_as_documented(dst)
     return dst, _snakemake(dst, "all", "--config", "preset=smoke")
 
 
@@ -76,7 +86,8 @@ def test_smoke_dag_runs_end_to_end(smoke_dag):
     assert result.returncode == 0, result.stderr[-3000:]
     out = repo_copy / "results" / "smoke"
     for name in ("figures/figure1.png", "figures/figure1.pdf", "figures/figure2.png", "table1.csv", "table1.md",
-                 "table2.csv", "interactions.csv", "paper_tables.md", "aggregate.md", "figures/smoke_aggregate.png"):
+                 "table2.csv", "interactions.csv", "paper_tables.md", "aggregate.md", "figures/smoke_aggregate.png",
+                 "seed_counts.md"):  # the last: the report docs/adding-a-report.md adds
         assert (out / name).stat().st_size > 0, name
     table2 = pd.read_csv(out / "table2.csv")
     assert table2["task"].tolist() == ["Reacher-v5", "Hopper-v5"]
@@ -118,6 +129,25 @@ def test_a_method_added_as_documented_reaches_figure1(smoke_dag):
     assert len(panels) == 2 and all("Mean action (n=1)" in line for line in panels), panels
     final = pd.read_csv(repo_copy / "results" / "smoke" / "final.csv")
     assert set(final[final.algo == "mean_action"].task) == {"reacher", "hopper"}
+
+
+def test_a_report_added_as_documented_is_a_rule_of_every_preset_that_has_it(tmp_path):
+    """docs/adding-a-report.md's steps in a copy of the repository: `all` plans the new report's rule in
+    the laptop preset (not in the study's, which has no grid) with the command that writes it where the
+    rule says, and that command writes it there."""
+    for name in ("Snakefile", "rules", "config", "profiles", "envs", "algos", "docs", "results/laptop"):
+        copy = shutil.copytree if (REPO / name).is_dir() else shutil.copy2
+        copy(REPO / name, tmp_path / name)
+    add_report_as_documented(tmp_path)
+    planned = _snakemake(tmp_path, "-n", "--forceall", "all", "--config", "preset=laptop")
+    assert planned.returncode == 0, planned.stderr[-3000:]
+    assert _job_counts(planned.stdout)["seed_counts"] == 1
+    command = "python -m algos report seed_counts --preset laptop --out results/laptop/seed_counts.md"
+    assert f"{command} > logs/laptop/seed_counts.log 2>&1" in planned.stdout
+    study = _snakemake(tmp_path, "-n", "--forceall", "all", "--config", "preset=study")
+    assert study.returncode == 0 and "seed_counts" not in _job_counts(study.stdout)
+    subprocess.run([sys.executable, *command.split()[1:]], cwd=tmp_path, check=True, capture_output=True)
+    assert "| reacher | 4 | GAIL | 3 |" in (tmp_path / "results/laptop/seed_counts.md").read_text()
 
 
 @pytest.mark.parametrize("preset, runs, batches", [("laptop", 2 * 2 * 2 * 3 + 2 * 3, 2 * 2),

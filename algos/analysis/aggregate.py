@@ -181,7 +181,7 @@ def markdown(preset: str, found: list[Aggregate]) -> str:
     return "\n".join(out) + "\n"
 
 
-def figure(preset: str, found: list[Aggregate], out_stem: Path) -> None:
+def draw(preset: str, found: list[Aggregate], out_stem: Path) -> None:
     """One row per dataset column: the final PRR's IQM, median and mean with intervals; the IQM curve;
     the performance profile; the probability of improvement."""
     import matplotlib
@@ -242,10 +242,11 @@ def figure(preset: str, found: list[Aggregate], out_stem: Path) -> None:
     finish_figure(fig, caption, out_stem, 220)
 
 
-def aggregate_report(preset: str, out_md: Path, out_stem: Path) -> None:
-    """``aggregate.md`` and the aggregate figure of ``preset`` (more than one task)."""
+def aggregate_report(preset: str, out: Path, figure: Path) -> None:
+    """``aggregate.md`` (at ``out``) and the aggregate figure (``figure`` .png and .pdf) of ``preset``
+    (more than one task)."""
     if len(load_preset(preset)["tasks"]) < 2:
         raise ValueError(f"preset {preset!r} has one task: nothing to aggregate across tasks")
     found = aggregates(preset)
-    atomic_write_text(out_md, markdown(preset, found))
-    figure(preset, found, out_stem)
+    atomic_write_text(out, markdown(preset, found))
+    draw(preset, found, figure)

@@ -84,9 +84,9 @@ def seed_stats(runs: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame({"mean": values.mean(axis=1), "min": values.min(axis=1), "max": values.max(axis=1)})
 
 
-def curve_figure(preset: str, out_stem: Path, algos: list[str], tasks: list[str] | None = None,
-                 title: str = "") -> None:
-    """PRR against interactions: rows are tasks, columns dataset sizes; band = min..max over seeds."""
+def curve_figure(preset: str, out: Path, algos: list[str], tasks: list[str] | None = None, title: str = "") -> None:
+    """PRR against interactions at ``out`` (a path without suffix: .png and .pdf): rows are tasks,
+    columns dataset sizes; band = min..max over seeds."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -116,7 +116,7 @@ def curve_figure(preset: str, out_stem: Path, algos: list[str], tasks: list[str]
             handles, labels = ax.get_legend_handles_labels()
             legend.update({label: handle for handle, label in zip(handles, labels) if label not in legend})
             n = runs[(runs.task == task) & (runs.ds == ds)].groupby("algo").seed.nunique()
-            print(f"[report] {out_stem.name}: {get_task(task).env_id}, ds = {ds}: "
+            print(f"[report] {out.name}: {get_task(task).env_id}, ds = {ds}: "
                   + ", ".join(f"{method_label(a)} (n={k})" for a, k in n.items()))
     for ax in offline_only:  # the other panels' interactions, and a word on why there is no curve
         if spans:
@@ -130,7 +130,7 @@ def curve_figure(preset: str, out_stem: Path, algos: list[str], tasks: list[str]
     caption = (f"Lines: mean over the seeds (the tables give how many); bands: min to max (cut at the axis); "
                f"dashed: BC's final PRR (no interactions). Preset {cfg['name']}: its deviations from the paper "
                f"are listed in {report_paths(preset)[0]}.")
-    finish_figure(fig, caption, out_stem)
+    finish_figure(fig, caption, out)
 
 
 def _wrap(text: str, width: int = 150) -> str:

@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from algos.analysis.metrics import interactions_to
+from algos.core.config import load_preset
 from algos.core.files import atomic_write_text
 from algos.core.study_plan import StudyRun, area_under_prr, read_log, read_partial_log, variant_label
 
@@ -109,7 +110,7 @@ def markdown(preset: dict, runs: Compared, frame: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
-def figure(preset: dict, runs: Compared, out_stem: Path) -> None:
+def draw(preset: dict, runs: Compared, out_stem: Path) -> None:
     """PRR against interactions per task, float32 and bfloat16: mean over seeds, min-max band."""
     import matplotlib
 
@@ -140,8 +141,11 @@ def figure(preset: dict, runs: Compared, out_stem: Path) -> None:
                   out_stem, width=110)
 
 
-def write_report(preset: dict, out_md: Path, figure_stem: Path) -> None:
-    runs = compared_runs(preset)
+def write_report(preset: str, out: Path, figure: Path) -> None:
+    """The study's bfloat16 check of ``preset`` (the study's): the markdown at ``out`` and its figure
+    (``figure`` .png and .pdf)."""
+    cfg = load_preset(preset)
+    runs = compared_runs(cfg)
     frame = table(runs)
-    atomic_write_text(out_md, markdown(preset, runs, frame))
-    figure(preset, runs, figure_stem)
+    atomic_write_text(out, markdown(cfg, runs, frame))
+    draw(cfg, runs, figure)

@@ -60,16 +60,18 @@ def readme_claims(preset: str) -> str:
     return readme_markdown(load_preset(preset), Path("results") / preset, load_runs(preset))
 
 
-def update_readme(readme: Path | str = "README.md", experts_page: Path | str = "docs/experts.md",
+def update_readme(out: Path | str = "README.md", experts_page: Path | str = "docs/experts.md",
                   experts_root: Path | str = "experts") -> bool:
-    """Rewrite the generated blocks: the README's Claims' verdicts from the default preset's tables, and
-    ``experts_page``'s Table 2 from the experts' files; True if either changed."""
+    """Rewrite the generated blocks: the Claims' verdicts of the README at ``out`` from the default
+    preset's tables, and ``experts_page``'s Table 2 from the experts' files, saying which changed;
+    True if either did."""
     changed = False
-    for page, markers, body in ((Path(readme), README_CLAIMS, readme_claims(default_preset())),
+    for page, markers, body in ((Path(out), README_CLAIMS, readme_claims(default_preset())),
                                 (Path(experts_page), README_TABLE2, experts_markdown(experts_root))):
         text = page.read_text()
         new = _replace_block(text, markers, body, page)
         if new != text:
             atomic_write_text(page, new)
             changed = True
+        print(f"[report] {page}: generated block {'rewritten' if new != text else 'already up to date'}")
     return changed

@@ -201,10 +201,11 @@ def comparison_runs(preset: str) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
-def comparison_report(preset: str, out_md: Path, out_stem: Path) -> None:
+def comparison_report(preset: str, out: Path) -> None:
     """``preset``'s methods beside its ``compare_with`` preset's: PRR curves per (task, ds) on one
-    figure, and a Markdown file with the final PRR and the interactions to PRR 0.9 and 1.0 (median
-    over seeds, 95% bootstrap interval) with GAIL's over each method's."""
+    figure (``out`` .png and .pdf), and a Markdown file (``out`` .md) with the final PRR and the
+    interactions to PRR 0.9 and 1.0 (median over seeds, 95% bootstrap interval) with GAIL's over each
+    method's."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -228,7 +229,7 @@ def comparison_report(preset: str, out_md: Path, out_stem: Path) -> None:
                  f"{', '.join(map(method_label, cfg['compare_with']['algos']))} ({other['name']} preset)", fontsize=10)
     caption = (f"Lines: mean over seeds; bands: min to max over seeds; BC: its final PRR. {preset_caption(cfg)}. "
                f"{preset_caption(other)}")
-    finish_figure(fig, caption, out_stem, 170)
+    finish_figure(fig, caption, out, 170)
 
     last = runs.groupby(["preset", "task", "ds", "algo", "seed"], sort=False).tail(1)
     final = last.groupby(["task", "ds", "algo", "preset"], sort=False).agg(
@@ -257,7 +258,7 @@ def comparison_report(preset: str, out_md: Path, out_stem: Path) -> None:
             "`gail_over_method`: GAIL's median interactions to the level over the method's. Where GAIL's "
             "median run never reached the level (`gail_median` inf), its budget over the method's median "
             "(`> x`, a lower bound); `-` where the method's median run never reached it.\n" + _md(ratios))
-    atomic_write_text(out_md, text)
+    atomic_write_text(out.with_suffix(".md"), text)
 
 
 def _provenance(preset: str) -> str:
@@ -281,14 +282,14 @@ def _md(frame: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_tables(preset: str, out_dir: Path) -> dict[str, pd.DataFrame]:
-    """Tables 1, 2, the final PRR and the interactions table as CSV in ``out_dir``, and Table 1 as
-    ``table1.md`` for reading."""
+def write_tables(preset: str, out: Path) -> dict[str, pd.DataFrame]:
+    """Tables 1, 2, the final PRR and the interactions table as CSV in the folder ``out``, and Table 1
+    as ``table1.md`` for reading."""
     tables = {"table1": table1(preset), "table2": table2(preset), "interactions": interactions_table(preset),
               "final": final_table(preset)}
     for name, frame in tables.items():
-        atomic_write_text(out_dir / f"{name}.csv", frame.to_csv(index=False))
-    atomic_write_text(out_dir / "table1.md", table1_markdown(tables["table1"], preset))
+        atomic_write_text(out / f"{name}.csv", frame.to_csv(index=False))
+    atomic_write_text(out / "table1.md", table1_markdown(tables["table1"], preset))
     return tables
 
 
@@ -374,13 +375,14 @@ def run_status_markdown(preset: str) -> str:
     return "\n\n".join(part.rstrip("\n") for part in parts) + "\n"
 
 
-def paper_tables(preset: str, out: Path, tables_dir: Path) -> None:
-    """``paper_tables.md``: provenance, Tables 1 and 2, and the interactions table (generated)."""
+def paper_tables(preset: str, out: Path, tables: Path) -> None:
+    """``paper_tables.md`` at ``out``: provenance, Tables 1 and 2, and the interactions table, from the
+    folder ``tables`` of ``write_tables``' files (generated)."""
     cfg = load_preset(preset)
-    t1 = pd.read_csv(tables_dir / "table1.csv")
-    t2 = pd.read_csv(tables_dir / "table2.csv")
-    ti = pd.read_csv(tables_dir / "interactions.csv")
-    tf = pd.read_csv(tables_dir / "final.csv")
+    t1 = pd.read_csv(tables / "table1.csv")
+    t2 = pd.read_csv(tables / "table2.csv")
+    ti = pd.read_csv(tables / "interactions.csv")
+    tf = pd.read_csv(tables / "final.csv")
     deviations = "\n".join(f"- {d}" for d in cfg["deviations"])
     text = f"""# Measured numbers beside the paper's
 
@@ -412,7 +414,7 @@ Median over seeds with a 95% bootstrap interval; `inf` where a run never reached
 median counts it as never), `reached_*` says how many seeds did.
 
 {_md(ti)}
-{claims_markdown(cfg, tables_dir, load_runs(preset))}
+{claims_markdown(cfg, tables, load_runs(preset))}
 ## The grid's runs
 {run_status_markdown(preset)}"""
     atomic_write_text(out, text)

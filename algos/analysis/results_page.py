@@ -13,7 +13,7 @@ import yaml
 
 from algos.analysis.runs import load_runs, method_label
 from algos.core.config import load_preset, report_paths
-from algos.core.files import PARTIAL_LOG
+from algos.core.files import PARTIAL_LOG, atomic_write_text
 
 GRIDS = ("six_tasks", "laptop", "dac")  # the presets whose grids are committed, most complete first
 NOTES = Path("results") / "notes"
@@ -177,3 +177,8 @@ def render() -> str:
         lines += grid_section(preset)
     lines += study_section() + notes_section()
     return "\n".join(lines).rstrip("\n") + "\n"
+
+
+def write_page(out: Path) -> None:
+    """``render``'s page at ``out`` (``docs/results.md``)."""
+    atomic_write_text(out, render())

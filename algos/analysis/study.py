@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from algos.analysis.metrics import interactions_to
-from algos.core.config import DISPLAY_NAMES
+from algos.core.config import DISPLAY_NAMES, load_preset
 from algos.core.files import PARTIAL_LOG
 from algos.core.study_plan import (StudyRun, area_under_prr, batch_size, budget, is_finished, planned_runs, ranking,
                                    read_log, read_partial_log, variant_changes, variant_label)
@@ -125,16 +125,19 @@ def markdown(preset: dict, table: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_report(preset: dict, out_md: Path, out_csv: Path, figure_stem: Path) -> None:
+def write_report(preset: str, out: Path, figure: Path) -> None:
+    """The study's report of ``preset`` (the study's): ``study.md`` and ``study.csv`` in the folder
+    ``out``, and its figure (``figure`` .png and .pdf)."""
     from algos.core.files import atomic_write_text
 
-    table = summary(preset)
-    atomic_write_text(out_csv, table.to_csv(index=False))
-    atomic_write_text(out_md, markdown(preset, table))
-    figure(preset, figure_stem)
+    cfg = load_preset(preset)
+    table = summary(cfg)
+    atomic_write_text(out / "study.csv", table.to_csv(index=False))
+    atomic_write_text(out / "study.md", markdown(cfg, table))
+    draw(cfg, figure)
 
 
-def figure(preset: dict, out_stem: Path) -> None:
+def draw(preset: dict, out_stem: Path) -> None:
     """PRR against interactions per variant (mean, min-max band), BC and the expert as lines; the
     phase 1 task's phases in the top row, a panel per phase 1b task below."""
     import matplotlib
