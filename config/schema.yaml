@@ -4,6 +4,9 @@ type: object
 additionalProperties: false
 required: [name, description, deviations, experts_root, tasks, ds, seeds, algos, common]
 definitions:
+  task:
+    type: string
+    description: a task of the task registry (algos/core/tasks.py); algos.core.config fills in their names as its enum
   widths: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
   posint: {type: integer, minimum: 1}
   posnum: {type: number, exclusiveMinimum: 0}
@@ -25,7 +28,7 @@ properties:
   tasks:
     type: array
     minItems: 1
-    items: {enum: [reacher, halfcheetah, hopper, walker2d, ant, humanoid]}
+    items: {$ref: "#/definitions/task"}
   ds:
     description: dataset sizes per task (each must be one of the task's paper sizes)
     type: object
@@ -52,7 +55,7 @@ properties:
       additionalProperties: false
       required: [task, ds, algo, why]
       properties:
-        task: {enum: [reacher, halfcheetah, hopper, walker2d, ant, humanoid]}
+        task: {$ref: "#/definitions/task"}
         ds: {$ref: "#/definitions/posint"}
         algo: {enum: [ours, ours_nossf, ours_int, bc, bc_stochastic, gail, mgail, dac]}
         why: {type: string}
@@ -134,7 +137,11 @@ properties:
         description: >-
           beyond the paper: coefficient of a gradient penalty (||grad_x logit R(x)|| - 1)^2 on R at random
           interpolates x of expert and learner pairs (DAC and WGAN-GP use 10); 0 is the paper
-      episodes: {$ref: "#/definitions/posint", description: "M, the paper's number of training episodes"}
+      episodes:
+        oneOf: [{const: paper}, {$ref: "#/definitions/posint"}]
+        description: >-
+          M, the episodes an Ours-family run trains for; paper: the task's M in the paper (Appendix B:
+          2,000, Humanoid 10,000; the task registry's paper_episodes)
       max_interactions: {oneOf: [{type: "null"}, {$ref: "#/definitions/posint"}], description: "stop early at this many interactions"}
       checkpoint_every: {$ref: "#/definitions/posint"}
       policy_avg_decay:

@@ -19,6 +19,18 @@ os.chdir(REPO)  # the command line and presets read config/ relative to the repo
 torch.set_num_threads(1)
 
 
+def merge_documented(into: dict, extra: dict) -> None:
+    """Merge ``extra`` into ``into`` as the docs/adding-a-*.md pages say: new keys are added, lists get the
+    new items, and nested sections are merged in turn."""
+    for key, value in extra.items():
+        if isinstance(value, dict) and isinstance(into.get(key), dict):
+            merge_documented(into[key], value)
+        elif isinstance(value, list) and isinstance(into.get(key), list):
+            into[key] += [v for v in value if v not in into[key]]
+        else:
+            into[key] = value
+
+
 def make_tiny_expert(root: Path, task: str, n_demos: int = 4) -> Path:
     out = root / task
     train_expert(task, out, expert_settings(task, **TINY_TRPO), seed=0, threads=1)

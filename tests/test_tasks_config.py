@@ -149,3 +149,74 @@ def test_a_committed_expert_output_is_not_overwritten_without_force(command, tmp
     assert main([*command, *where]) != 0
     assert "exists (the committed one is what the runs read)" in capsys.readouterr().err
     assert target.read_text() == "committed"
+
+
+def test_a_tasks_names_in_the_schema_are_the_registrys():
+    """config/schema.yaml spells no task: validation fills in the registry's names, so an unknown
+    task is refused with the registry's list, in a preset's tasks and in its stopped cells."""
+    import yaml
+
+    from algos.core.config import CONFIG_DIR, validate_preset
+
+    def enums(node) -> list:
+        if isinstance(node, dict):
+            return [*node.get("enum", []), *(e for value in node.values() for e in enums(value))]
+        return [e for value in node for e in enums(value)] if isinstance(node, list) else []
+
+    assert not set(TASKS) & set(enums(yaml.safe_load((CONFIG_DIR / "schema.yaml").read_text())))
+    preset = load_preset("six_tasks")
+    known = str(list(TASKS)).replace("[", r"\[").replace("]", r"\]")
+    with pytest.raises(ConfigError, match=rf"x.yaml: tasks.1: 'swimmer' is not one of {known}"):
+        validate_preset({**preset, "tasks": ["reacher", "swimmer"]}, "x.yaml")
+    with pytest.raises(ConfigError, match=r"x.yaml: stopped.0.task: 'swimmer' is not one of"):
+        validate_preset({**preset, "stopped": [{**preset["stopped"][0], "task": "swimmer"}]}, "x.yaml")
+
+
+def test_a_presets_paper_episodes_are_each_tasks_m_and_a_number_stays_a_number():
+    for task in TASKS:
+        assert run_config("paper", "ours", task, get_task(task).dataset_sizes[0], 0)["dpig"]["episodes"] == (
+            get_task(task).paper_episodes)
+    assert run_config("paper", "ours", "humanoid", 80, 0, ["dpig.episodes=7"])["dpig"]["episodes"] == 7
+    assert run_config("six_tasks", "ours_int", "humanoid", 80, 0)["dpig"]["episodes"] == 10_000
+
+
+def test_a_task_entry_has_one_paper_ratio_per_dataset_size():
+    from dataclasses import replace
+
+    assert get_task("hopper").paper_ratio(11) == 1.93 and get_task("humanoid").paper_ratio(240) == 6.55
+    with pytest.raises(ValueError, match=r"task 'hopper': paper_cpu_ratio has 3 values, one per dataset size"):
+        replace(get_task("hopper"), paper_cpu_ratio=(1.0, 2.0, 3.0))
+
+
+def test_a_task_added_as_documented_is_accepted_by_the_presets_and_the_expert_settings(tmp_path, monkeypatch):
+    """docs/adding-a-task.md's steps in memory: its Task entry in the registry, its expert settings and
+    its smoke preset entry merged into copies; the preset validates, its runs of the task resolve
+    their settings (the paper's M: dpig.episodes: paper), and its expert gets the settings."""
+    import re
+
+    import yaml
+
+    from algos.core import config, tasks
+    from algos.data.experts import expert_settings
+    from tests.conftest import merge_documented
+
+    doc = Path("docs/adding-a-task.md").read_text()
+    entry = re.search(r"<!-- add-to: algos/core/tasks.py -->\n```python\n(.*?)```", doc, flags=re.S).group(1)
+    task = eval(entry.strip().rstrip(","), vars(tasks))  # the registry's own names: Task, _MUJOCO_DS
+    blocks = dict(re.findall(r"<!-- merge-into: (\S+) -->\n```yaml\n(.*?)```", doc, flags=re.S))
+    assert set(blocks) == {"config/experts.yaml", "config/presets/smoke.yaml"}
+    monkeypatch.setitem(tasks.TASKS, task.name, task)
+    config._schema.cache_clear()
+    try:
+        preset = load_preset("smoke")
+        merge_documented(preset, yaml.safe_load(blocks["config/presets/smoke.yaml"]))
+        assert config.validate_preset(preset, "smoke with the new task")["tasks"][-1] == task.name
+        monkeypatch.setattr(config, "load_preset", lambda name: preset)
+        cfg = run_config("smoke", "ours", task.name, 4, 0)
+        assert (cfg["env_id"], cfg["dpig"]["episodes"]) == (task.env_id, task.paper_episodes)
+    finally:
+        config._schema.cache_clear()
+    settings = yaml.safe_load(Path("config/experts.yaml").read_text())
+    merge_documented(settings, yaml.safe_load(blocks["config/experts.yaml"]))
+    (tmp_path / "experts.yaml").write_text(yaml.safe_dump(settings))
+    assert expert_settings(task.name, tmp_path / "experts.yaml")["total_timesteps"] == 409_600

@@ -12,7 +12,7 @@ import yaml
 
 from algos.core.config import default_preset, load_preset
 from algos.harness.context import LOG_COLUMNS
-from tests.conftest import REPO
+from tests.conftest import REPO, merge_documented
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 COPIED = ("Snakefile", "rules", "config", "profiles", "envs", "algos", "experts", "pyproject.toml", "docs")
@@ -29,18 +29,6 @@ def _job_counts(dry_run: str) -> dict[str, int]:
     return {rule: int(n) for rule, n in counts.items() if rule != "total"}
 
 
-def _merge(into, extra):
-    """Merge ``extra`` into ``into`` as docs/adding-a-method.md says: new keys are added, lists get the
-    new items, and nested sections are merged in turn."""
-    for key, value in extra.items():
-        if isinstance(value, dict) and isinstance(into.get(key), dict):
-            _merge(into[key], value)
-        elif isinstance(value, list) and isinstance(into.get(key), list):
-            into[key] += [v for v in value if v not in into[key]]
-        else:
-            into[key] = value
-
-
 def follow_doc(repo: Path, page: str, example: str, to: str) -> set[str]:
     """The steps of docs/<page>: the example module docs/examples/<example> copied to <to>, then every
     block of the page that follows a `merge-into` marker merged into the file it names; those files."""
@@ -49,7 +37,7 @@ def follow_doc(repo: Path, page: str, example: str, to: str) -> set[str]:
     blocks = re.findall(r"<!-- merge-into: (\S+) -->\n```yaml\n(.*?)```", doc, flags=re.S)
     for name, block in blocks:
         data = yaml.safe_load((repo / name).read_text())
-        _merge(data, yaml.safe_load(block))
+        merge_documented(data, yaml.safe_load(block))
         (repo / name).write_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True))
     return {name for name, _ in blocks}
 
@@ -62,6 +50,21 @@ def add_method_as_documented(repo: Path) -> None:
 def add_report_as_documented(repo: Path) -> None:
     assert follow_doc(repo, "adding-a-report.md", "seed_counts.py", "algos/analysis/seed_counts.py") == {
         "config/reports.yaml"}
+
+
+def add_task_as_documented(repo: Path) -> None:
+    """docs/adding-a-task.md's steps: its Task entry added to the registry's TASKS (before the tuple
+    closes), then its blocks merged into the expert settings and the smoke preset."""
+    doc = (REPO / "docs" / "adding-a-task.md").read_text()
+    entry = re.search(r"<!-- add-to: algos/core/tasks.py -->\n```python\n(.*?)```", doc, flags=re.S).group(1)
+    registry = repo / "algos" / "core" / "tasks.py"
+    text = registry.read_text()
+    assert text.count("\n    )\n}\n") == 1, "the TASKS tuple's end, where the entry goes"
+    registry.write_text(text.replace("\n    )\n}\n", f"\n{entry}    )\n}}\n"))
+    for name, block in re.findall(r"<!-- merge-into: (\S+) -->\n```yaml\n(.*?)```", doc, flags=re.S):
+        data = yaml.safe_load((repo / name).read_text())
+        merge_documented(data, yaml.safe_load(block))
+        (repo / name).write_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True))
 
 
 @pytest.fixture(scope="module")
@@ -148,6 +151,24 @@ def test_a_report_added_as_documented_is_a_rule_of_every_preset_that_has_it(tmp_
     assert study.returncode == 0 and "seed_counts" not in _job_counts(study.stdout)
     subprocess.run([sys.executable, *command.split()[1:]], cwd=tmp_path, check=True, capture_output=True)
     assert "| reacher | 4 | GAIL | 3 |" in (tmp_path / "results/laptop/seed_counts.md").read_text()
+
+
+def test_a_task_added_as_documented_joins_the_workflows_grid(tmp_path):
+    """docs/adding-a-task.md's steps in a copy of the repository (no expert trained): the smoke preset's
+    dry run plans the new task's expert, its datasets and a run of every method but MGAIL (Hopper's
+    alone) on it, beside the other tasks'."""
+    for name in ("Snakefile", "rules", "config", "profiles", "envs", "algos"):
+        (shutil.copytree if (REPO / name).is_dir() else shutil.copy2)(REPO / name, tmp_path / name)
+    add_task_as_documented(tmp_path)
+    planned = _snakemake(tmp_path, "-n", "all", "--config", "preset=smoke")
+    assert planned.returncode == 0, planned.stderr[-3000:]
+    counts = _job_counts(planned.stdout)
+    assert counts["train_expert"] == counts["evaluate_expert"] == counts["demos"] == 3
+    assert counts["run_batch_hopper_v4_ds4"] == 1  # `batch: cell`: its Ours-family runs as one job
+    for algo in ("bc", "gail", "dac"):
+        assert "results/smoke/hopper_v4/ds4/" + algo + "/seed0/log.csv" in planned.stdout
+    assert "results/smoke/hopper_v4/ds4/mgail" not in planned.stdout
+    assert "python -m algos expert --task hopper_v4 --out results/smoke/experts/hopper_v4" in planned.stdout
 
 
 @pytest.mark.parametrize("preset, runs, batches", [("laptop", 2 * 2 * 2 * 3 + 2 * 3, 2 * 2),

@@ -23,7 +23,7 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from algos.analysis.metrics import PAPER_TABLE1, cpu_time_kind, interactions_to, mean_time_to_expert, time_to_expert
+from algos.analysis.metrics import cpu_time_kind, interactions_to, mean_time_to_expert, time_to_expert
 from algos.core.config import DISPLAY_NAMES, load_preset
 from algos.core.files import PAPER_GAIL_NOTE, PAPER_GAIL_RUN, STUDY_CSV
 from algos.core.tasks import get_task
@@ -356,7 +356,7 @@ def paper_gail_lines(study_csv: Path = STUDY_CSV, run: Path = PAPER_GAIL_RUN, no
         return {}
     gail_to = interactions_to(gail_log, REACHED)
     gail_cpu, gail_crit, _ = time_to_expert(gail_log)
-    paper_ratio = PAPER_TABLE1["hopper"][get_task("hopper").dataset_sizes.index(4)]
+    paper_ratio = get_task("hopper").paper_ratio(4)
     head = f"hopper ds 4 against the paper's GAIL ({pairs:,} pairs per iteration, seed 0, {ran})"
     c2, c3 = [f"- {head}:"], [f"- {head}:"]
     for r in fast.to_dict("records"):

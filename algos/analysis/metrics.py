@@ -14,12 +14,6 @@ from scipy import stats
 REPS = 2000  # bootstrap replications
 SEED = 0  # of the bootstraps' random generator
 
-# The paper's Table 1 (GAIL CPU time / Ours CPU time to reach the expert's performance).
-PAPER_TABLE1 = {
-    "reacher": (28.95, 10.13, 11.31, 28.47), "halfcheetah": (4.40, 6.71, 4.65, 3.74),
-    "hopper": (4.29, 1.93, 3.05, 2.21), "walker2d": (9.88, 6.39, 14.17, 8.21),
-    "ant": (5.47, 11.81, 6.41, 11.34), "humanoid": (4.78, 2.97, 6.55),
-}
 def time_to_expert(log: pd.DataFrame) -> tuple[float, str, float]:
     """CPU time at which PRR first reaches 1.0 (criterion a), else at its highest PRR (criterion b);
     evaluations after the start only (the one before any training has taken no time)."""

@@ -17,7 +17,7 @@ import yaml
 
 from algos.analysis.claims import claims_markdown
 from algos.analysis.figures import curve_panel, finish_figure, preset_caption
-from algos.analysis.metrics import PAPER_TABLE1, cpu_time_kind, interactions_to, mean_time_to_expert, median_ci
+from algos.analysis.metrics import cpu_time_kind, interactions_to, mean_time_to_expert, median_ci
 from algos.analysis.runs import AVERAGED, load_runs, method_label, with_averaged
 from algos.core.config import BEYOND_PAPER, load_preset, runs_on, stopped_cells
 from algos.core.files import PARTIAL_LOG, atomic_write_text, run_dir
@@ -41,9 +41,9 @@ def table1(preset: str) -> pd.DataFrame:
         for a in logs:
             cpu[a], crit[a], level[a] = mean_time_to_expert(logs[a])
         dirs = {a: sorted(set(cell[cell.algo == a].run_dir)) for a in logs}
-        ds_index = get_task(task).dataset_sizes.index(ds)
         rows.append({"task": task, "ds": ds, "ratio": cpu["gail"] / cpu["ours"],
-                     "ours_time_kind": cpu_time_kind(dirs["ours"]), "paper_ratio": PAPER_TABLE1[task][ds_index], "cpu_s_gail": cpu["gail"],
+                     "ours_time_kind": cpu_time_kind(dirs["ours"]), "paper_ratio": get_task(task).paper_ratio(ds),
+                     "cpu_s_gail": cpu["gail"],
                      "cpu_s_ours": cpu["ours"], "criterion_gail": crit["gail"], "criterion_ours": crit["ours"],
                      "prr_gail": level["gail"], "prr_ours": level["ours"],
                      "n_gail": len(logs["gail"]), "n_ours": len(logs["ours"]),

@@ -17,7 +17,7 @@ import yaml
 from algos.core.errors import ConfigError
 from algos.core.files import ROOT
 from algos.core.registry import METHODS
-from algos.core.tasks import get_task
+from algos.core.tasks import TASKS, get_task
 
 CONFIG_DIR = ROOT / "config"
 # From the method registry, config/methods.yaml (algos/core/registry.py)
@@ -43,7 +43,10 @@ def report_paths(preset: str) -> tuple[str, str]:
 
 @cache
 def _schema() -> dict:
-    return yaml.safe_load((CONFIG_DIR / "schema.yaml").read_text())
+    """config/schema.yaml, with the task registry's names as the enum of a task (the schema spells none)."""
+    schema = yaml.safe_load((CONFIG_DIR / "schema.yaml").read_text())
+    schema["definitions"]["task"]["enum"] = list(TASKS)
+    return schema
 
 
 def validate_preset(preset: dict, source: str) -> dict:
@@ -137,6 +140,8 @@ def run_config(preset_name: str, algo: str, task: str, ds: int, seed: int,
         _set(preset, key, _parse_value(raw))
     validate_preset(preset, f"preset {preset_name!r} with overrides {list(overrides)}")
     settings = preset[section]
+    if settings.get("episodes") == "paper":  # the paper's M on the task (algos/core/tasks.py)
+        settings["episodes"] = spec.paper_episodes
     return {
         "algo": algo, "task": task, "env_id": spec.env_id, "ds": ds, "seed": seed,
         "preset": preset_name, "experts_root": preset["experts_root"], "deviations": preset["deviations"],

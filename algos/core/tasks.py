@@ -27,7 +27,10 @@ class Task:
     :param paper_random: the paper's random-policy return (mean, std).
     :param paper_expert: the paper's expert return (mean, std).
     :param dataset_sizes: numbers of expert trajectories the paper trains with (its ``ds``).
-    :param paper_episodes: the episodes M that the paper trains Ours for (Appendix B).
+    :param paper_cpu_ratio: the paper's Table 1, GAIL's CPU time over Ours' to reach the expert's
+        performance, one per dataset size.
+    :param paper_episodes: the episodes M that the paper trains Ours for (Appendix B); a preset's
+        ``dpig.episodes: paper`` means this.
     """
 
     name: str
@@ -42,7 +45,17 @@ class Task:
     paper_random: tuple[float, float]
     paper_expert: tuple[float, float]
     dataset_sizes: tuple[int, ...]
+    paper_cpu_ratio: tuple[float, ...]
     paper_episodes: int = 2000
+
+    def __post_init__(self) -> None:
+        if len(self.paper_cpu_ratio) != len(self.dataset_sizes):
+            raise ValueError(f"task {self.name!r}: paper_cpu_ratio has {len(self.paper_cpu_ratio)} values, "
+                             f"one per dataset size {list(self.dataset_sizes)} expected")
+
+    def paper_ratio(self, ds: int) -> float:
+        """The paper's Table 1 ratio (GAIL's CPU time over Ours') at dataset size ``ds``."""
+        return self.paper_cpu_ratio[self.dataset_sizes.index(ds)]
 
     @property
     def max_dataset_size(self) -> int:
@@ -63,17 +76,17 @@ TASKS: dict[str, Task] = {
     t.name: t
     for t in (
         Task("reacher", "Reacher-v1", "Reacher-v5", 10, 2, 11, 2, 50, 1.0,
-             (-43.21, 4.32), (-3.93, 1.58), _MUJOCO_DS),
+             (-43.21, 4.32), (-3.93, 1.58), _MUJOCO_DS, (28.95, 10.13, 11.31, 28.47)),
         Task("halfcheetah", "HalfCheetah-v1", "HalfCheetah-v5", 17, 6, 17, 6, 1000, 1.0,
-             (-282.43, 79.53), (4130.22, 75.51), _MUJOCO_DS),
+             (-282.43, 79.53), (4130.22, 75.51), _MUJOCO_DS, (4.40, 6.71, 4.65, 3.74)),
         Task("hopper", "Hopper-v1", "Hopper-v5", 11, 3, 11, 3, 1000, 1.0,
-             (14.47, 7.96), (3778.05, 3.34), _MUJOCO_DS),
+             (14.47, 7.96), (3778.05, 3.34), _MUJOCO_DS, (4.29, 1.93, 3.05, 2.21)),
         Task("walker2d", "Walker2d-v1", "Walker2d-v5", 17, 6, 17, 6, 1000, 1.0,
-             (0.57, 4.59), (5510.67, 74.44), _MUJOCO_DS),
+             (0.57, 4.59), (5510.67, 74.44), _MUJOCO_DS, (9.88, 6.39, 14.17, 8.21)),
         Task("ant", "Ant-v1", "Ant-v5", 105, 8, 111, 8, 1000, 1.0,
-             (-69.68, 111.10), (4812.93, 122.26), _MUJOCO_DS),
+             (-69.68, 111.10), (4812.93, 122.26), _MUJOCO_DS, (5.47, 11.81, 6.41, 11.34)),
         Task("humanoid", "Humanoid-v1", "Humanoid-v5", 348, 17, 376, 17, 1000, 0.4,
-             (122.87, 35.11), (10395.51, 205.81), (80, 160, 240), 10_000),
+             (122.87, 35.11), (10395.51, 205.81), (80, 160, 240), (4.78, 2.97, 6.55), 10_000),
     )
 }
 

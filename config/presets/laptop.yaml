@@ -42,7 +42,7 @@ dpig:
   action_noise: 0.0
   obs_norm: expert
   reward_grad_penalty: 0.0
-  episodes: 2000
+  episodes: paper  # the paper's M on each task (the task registry's, algos/core/tasks.py)
   max_interactions: 20000
   checkpoint_every: 10000
   policy_avg_decay: 0.9999

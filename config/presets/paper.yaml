@@ -42,12 +42,10 @@ dpig:
   action_noise: 0.0
   obs_norm: expert
   reward_grad_penalty: 0.0
-  episodes: 2000
+  episodes: paper  # the paper's M on each task (the task registry's, algos/core/tasks.py)
   max_interactions: null
   checkpoint_every: 50000
   policy_avg_decay: 0.9999
-  task_overrides:
-    humanoid: {episodes: 10000}
 bc:
   policy_hidden: [100, 100]
   leaky_slope: 0.01

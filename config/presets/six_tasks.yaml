@@ -60,14 +60,13 @@ dpig:
   action_noise: 0.0
   obs_norm: expert
   reward_grad_penalty: 0.0
-  episodes: 2000
+  episodes: paper  # the paper's M on each task (the task registry's, algos/core/tasks.py)
   max_interactions: 300000
   checkpoint_every: 10000
   policy_avg_decay: 0.9999
   task_overrides:
     reacher: {max_interactions: 20000}
     halfcheetah: {max_interactions: 200000}
-    humanoid: {episodes: 10000}  # the paper's M for Humanoid
   algo_overrides:  # the paper's budget, M episodes, where it decides a claim (cap 2M; docs/reference.md)
     ours:
       reacher: {max_interactions: 2000000}
