@@ -153,7 +153,8 @@ def cmd_report(args) -> None:
     from algos.core.report_registry import REPORTS, call_arguments, command_options
 
     report = REPORTS[args.what]
-    given = {name: value for name, value in vars(args).items() if name in command_options(REPORTS) and value is not None}
+    given = {name: value for name, value in vars(args).items()
+             if name in command_options(REPORTS) and value is not None}
     if "algos" in given:
         given["algos"] = given["algos"].split(",")
     kwargs = call_arguments(REPORTS, args.what, given)
@@ -268,7 +269,7 @@ def build_parser() -> argparse.ArgumentParser:
         return "; ".join(f"{name}: {r.output(option).kind}" for name, r in REPORTS.items() if r.output(option))
 
     p.add_argument("--out", type=Path, default=None,
-                   help="where the report writes (default: where the workflow writes it for the preset), "
+                   help="where the report writes (default: where the workflow writes it for the preset): "
                         f"{written('out')}")
     p.add_argument("--figure", type=Path, default=None,
                    help=f"the figure beside the report's --out (default: the workflow's): {written('figure')}")

@@ -140,8 +140,8 @@ properties:
       episodes:
         oneOf: [{const: paper}, {$ref: "#/definitions/posint"}]
         description: >-
-          M, the episodes an Ours-family run trains for; paper: the task's M in the paper (Appendix B:
-          2,000, Humanoid 10,000; the task registry's paper_episodes)
+          M, the episodes an Ours-family run trains for; paper: the task's M in the paper (Appendix B; the
+          task registry's paper_episodes)
       max_interactions: {oneOf: [{type: "null"}, {$ref: "#/definitions/posint"}], description: "stop early at this many interactions"}
       checkpoint_every: {$ref: "#/definitions/posint"}
       policy_avg_decay:

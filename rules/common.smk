@@ -183,11 +183,15 @@ def report_files(name):
 
 
 def report_inputs(report):
-    return [path for read in report.reads for path in (report_files(read) if read in REPORTS else READ_FILES[read](report))]
+    """The files of what the report reads: another report's, or those of READ_FILES."""
+    return [path for read in report.reads
+            for path in (report_files(read) if read in REPORTS else READ_FILES[read](report))]
 
 
 def report_marker(report):
-    """Its marker output (not committed): always (done), or while any of its runs is missing (unfinished)."""
+    """Its marker output (not committed), while any of its runs is missing (unfinished) or always (done:
+    Snakemake does not look behind a committed report, and the marker makes a fresh checkout run what
+    is missing and render the report again)."""
     if report.marker == "done":
         return {"marker": touch(f"{LOGS}/{report.rule}.done")}
     return unfinished_marker(report.rule, report_runs(report)) if report.marker == "unfinished" else {}

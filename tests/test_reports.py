@@ -251,7 +251,8 @@ def test_a_report_writes_and_reads_where_the_workflow_does_unless_told(tmp_path)
     assert call_arguments(REPORTS, "figure2", {"algos": ["ours"], "out": tmp_path / "f"})["algos"] == ["ours"]
     assert (command_flags(REPORTS, "paper_tables", "six_tasks")
             == "--preset six_tasks --tables results/six_tasks --out paper_tables.md")
-    assert command_flags(REPORTS, "study", "study") == "--preset study --out results/study --figure figures/study_hopper"
+    assert (command_flags(REPORTS, "study", "study")
+            == "--preset study --out results/study --figure figures/study_hopper")
     with pytest.raises(ValueError, match="report tables takes no --figure; its options: --out, --preset"):
         call_arguments(REPORTS, "tables", {"figure": tmp_path / "x"})
 

@@ -14,6 +14,7 @@ from scipy import stats
 REPS = 2000  # bootstrap replications
 SEED = 0  # of the bootstraps' random generator
 
+
 def time_to_expert(log: pd.DataFrame) -> tuple[float, str, float]:
     """CPU time at which PRR first reaches 1.0 (criterion a), else at its highest PRR (criterion b);
     evaluations after the start only (the one before any training has taken no time)."""
