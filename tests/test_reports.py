@@ -255,6 +255,13 @@ def test_a_report_writes_and_reads_where_the_workflow_does_unless_told(tmp_path)
             == "--preset study --out results/study --figure figures/study_hopper")
     with pytest.raises(ValueError, match="report tables takes no --figure; its options: --out, --preset"):
         call_arguments(REPORTS, "tables", {"figure": tmp_path / "x"})
+    # a report the preset does not have is refused with what the preset lacks, before anything is read
+    with pytest.raises(ValueError, match="report comparison does not apply to preset six_tasks, which has no "
+                                         "compare_with"):
+        call_arguments(REPORTS, "comparison", {"preset": "six_tasks"})
+    with pytest.raises(ValueError, match="report figure2 does not apply to preset dac, which has no ours in its "
+                                         "algos, no mgail in its algos"):
+        call_arguments(REPORTS, "figure2", {"preset": "dac"})
 
 
 def test_a_new_report_is_its_function_and_one_registry_entry(tmp_path, monkeypatch, capsys):

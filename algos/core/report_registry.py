@@ -94,13 +94,18 @@ class Report:
             return [a for a in preset["algos"] if a not in algos["all_but"]]
         return algos
 
-    def of_preset(self, preset: dict) -> bool:
-        """Whether ``preset`` has this report: it has what ``needs`` names, and every fixed method and
-        task of the report's arguments."""
+    def lacks(self, preset: dict) -> list[str]:
+        """What ``preset`` lacks for this report to be one of its own, in words (empty: it has it): what
+        ``needs`` names, and every fixed method and task of the report's arguments."""
         algos = self.arguments.get("algos")
         fixed_algos = algos if isinstance(algos, list) else []
-        return (all(NEEDS[need](preset) for need in self.needs) and set(fixed_algos) <= set(preset["algos"])
-                and set(self.arguments.get("tasks", [])) <= set(preset["tasks"]))
+        return ([f"no {need}" for need in self.needs if not NEEDS[need](preset)]
+                + [f"no {name} in its algos" for name in fixed_algos if name not in preset["algos"]]
+                + [f"no {name} in its tasks" for name in self.arguments.get("tasks", []) if name not in preset["tasks"]])
+
+    def of_preset(self, preset: dict) -> bool:
+        """Whether ``preset`` has this report (``lacks`` nothing)."""
+        return not self.lacks(preset)
 
 
 def _names(entry: dict, key: str, allowed: list[str], what: str, source: str) -> tuple[str, ...]:
@@ -195,6 +200,9 @@ def call_arguments(reports: dict[str, Report], name: str, given: dict[str, objec
         flags = lambda names: ", ".join(f"--{n}" for n in names) or "none"  # noqa: E731
         raise ValueError(f"report {report.name} takes no {flags(extra)}; its options: {flags(takes)}")
     preset = str(given.get("preset") or default_preset())
+    lacks = report.lacks(load_preset(preset)) if "preset" in report.options else []
+    if lacks:
+        raise ValueError(f"report {report.name} does not apply to preset {preset}, which has {', '.join(lacks)}")
     kwargs = {**report.arguments, **{o: Path(p) for o, p in report.paths(preset).items()}}
     if "preset" in report.options:
         kwargs["preset"] = preset
