@@ -137,11 +137,18 @@ def test_run_status_lists_finished_partial_and_missing_runs(tmp_path, monkeypatc
     # a run capped below the preset's budget now, which completed its M episodes first, is at that budget
     _log_run(tmp_path, "hopper", "ours", 0, [0.0, 0.5, 0.9], every=100_000, episode_length=100,
              overrides=["dpig.max_interactions=300000"])
+    # the run at the preset's budget that will replace reacher's seed 0, its evaluations so far
+    longer = tmp_path / "results" / "notes" / "budget" / "six_tasks" / "reacher" / "ds4" / "ours" / "seed0"
+    longer.mkdir(parents=True)
+    pd.DataFrame({"interactions": [0, 40_000], "episodes": [0, 800], "prr": [0.0, 0.456]}).to_csv(
+        longer / "partial_log.csv", index=False)
     status = run_status("six_tasks").set_index(["task", "method"])
     assert status.loc[("hopper", "Ours"), "older budget"] == "-"
-    assert status.loc[("reacher", "Ours")].to_dict() == {"ds": 4, "finished": 1, "partial": "seed 1 to 10,000",
-                                                         "to run": "seed 2", "older budget": "seed 0 at 20,000 interactions",
-                                                         "stopped": "-"}
+    assert status.loc[("reacher", "Ours")].to_dict() == {
+        "ds": 4, "finished": 1, "partial": "seed 1 to 10,000", "to run": "seed 2",
+        "older budget": "seed 0 at 20,000 interactions",
+        "at the preset's budget, so far": "seed 0: 800 of 2,000 episodes (40,000 interactions), PRR 0.46 at its "
+                                          "last evaluation", "stopped": "-"}
     assert status.loc[("reacher", "Ours\\int"), "older budget"] == "-"  # trained to the preset's budget
     assert "MGAIL" not in status.loc["reacher"].index and "MGAIL" in status.loc["hopper"].index
     assert status.loc[("humanoid", "BC (stochastic demos)"), "to run"] == "seed 0, seed 1, seed 2"
@@ -150,7 +157,8 @@ def test_run_status_lists_finished_partial_and_missing_runs(tmp_path, monkeypatc
     text = run_status_markdown("six_tasks")
     assert text.startswith("3 runs are finished")
     older, text = text.split("Still to finish")
-    assert "| reacher | 4 | Ours | seed 0 at 20,000 interactions |" in older and "Ours\\int" not in older
+    assert "| reacher | 4 | Ours | seed 0 at 20,000 interactions | seed 0: 800 of 2,000" in older
+    assert "Ours\\int" not in older
     todo, stopped = text.split("Stopped before their budget")
     assert "| reacher | 4 | Ours | 1 | seed 1 to 10,000 | seed 2 |" in todo and "| humanoid | 80 | DAC" not in todo
     assert stopped.count("| humanoid |") == 1 and why in stopped and "| reacher |" not in stopped

@@ -313,6 +313,25 @@ def _older_budget(preset: str, path: Path, algo: str, task: str, ds: int, seed: 
     return f"{ran['max_interactions']:,} interactions" if ran["max_interactions"] else f"{ran['episodes']:,} episodes"
 
 
+BUDGET_NOTES = Path("results") / "notes" / "budget"  # <preset>/<task>/ds<N>/<algo>/seed<K>/partial_log.csv
+
+
+def _budget_progress(preset: str, task: str, ds: int, algo: str, seed: int) -> str:
+    """How far the run at the preset's budget that will replace an older-budget run has come, from its
+    evaluations committed under ``BUDGET_NOTES``: "1,292 of 2,000 episodes (580,000 interactions), PRR
+    0.55 at its last evaluation", or "not started"."""
+    from algos.core.config import run_config
+    from algos.core.files import preset_run_dir
+
+    log = preset_run_dir(BUDGET_NOTES / preset, task, ds, algo, seed) / PARTIAL_LOG
+    if not log.is_file():
+        return "not started"
+    last = pd.read_csv(log).iloc[-1]
+    episodes = run_config(preset, algo, task, ds, seed)["dpig"]["episodes"]
+    return (f"{int(last.episodes):,} of {episodes:,} episodes ({int(last.interactions):,} interactions), "
+            f"PRR {last.prr:.2f} at its last evaluation")
+
+
 def run_status(preset: str) -> pd.DataFrame:
     """Every (task, ds, method) of the preset's grid (``runs_on``) and how far its seeds
     are: finished (``log.csv``), partial (``partial_log.csv``: an unfinished run's evaluations, with
@@ -326,7 +345,7 @@ def run_status(preset: str) -> pd.DataFrame:
             for algo in cfg["algos"]:
                 if not runs_on(algo, task):
                     continue
-                done, partial, missing, older = [], [], [], []
+                done, partial, missing, older, longer = [], [], [], [], []
                 for seed in cfg["seeds"]:
                     path = run_dir(preset, task, ds, algo, seed)
                     if (path / "log.csv").is_file():
@@ -334,6 +353,7 @@ def run_status(preset: str) -> pd.DataFrame:
                         budget = _older_budget(preset, path, algo, task, ds, seed)
                         if budget:
                             older.append(f"seed {seed} at {budget}")
+                            longer.append(f"seed {seed}: {_budget_progress(preset, task, ds, algo, seed)}")
                     elif (path / PARTIAL_LOG).is_file():
                         reached = int(pd.read_csv(path / PARTIAL_LOG).interactions.max())
                         partial.append(f"seed {seed} to {reached:,}")
@@ -343,6 +363,7 @@ def run_status(preset: str) -> pd.DataFrame:
                              "partial": "; ".join(partial) or "-",
                              "to run": ", ".join(f"seed {s}" for s in missing) or "-",
                              "older budget": "; ".join(older) or "-",
+                             "at the preset's budget, so far": "; ".join(longer) or "-",
                              "stopped": stopped.get((task, ds, algo), "-")})
     return pd.DataFrame(rows)
 
@@ -358,17 +379,19 @@ def run_status_markdown(preset: str) -> str:
         return f"Every run of the grid is finished ({int(status.finished.sum())} runs).\n"
     parts = [f"{int(status.finished.sum())} runs are finished; the tables and claims above use those only."]
     if not older.empty:
-        table = _md(older[["task", "ds", "method", "older budget"]].reset_index(drop=True))
+        table = _md(older[["task", "ds", "method", "older budget", "at the preset's budget, so far"]]
+                    .reset_index(drop=True))
         parts.append("Finished at an older, shorter budget than the preset's now (they stand in for their cells, "
                      "and the claims judge them by the episodes they completed, until the runs at the preset's "
-                     f"budget replace them; those runs' evaluations so far are under `results/notes/budget/`):"
+                     f"budget replace them; those runs' evaluations so far are under `{BUDGET_NOTES}/{preset}/`, "
+                     "and each is trained on from its checkpoint, or from the start where none is kept):"
                      f"\n\n{table}")
     if not todo.empty:
-        columns = ["stopped", "older budget"]
+        columns = ["stopped", "older budget", "at the preset's budget, so far"]
         parts.append("Still to finish (partial: an unfinished run's evaluations so far, committed as "
                      f"`partial_log.csv`):\n\n{_md(todo.drop(columns=columns).reset_index(drop=True))}")
     if not stopped.empty:
-        table = _md(stopped.drop(columns=["to run", "older budget"]).rename(columns={"stopped": "why"})
+        table = _md(stopped.drop(columns=["to run", "older budget", "at the preset's budget, so far"]).rename(columns={"stopped": "why"})
                     .reset_index(drop=True))
         parts.append("Stopped before their budget (the workflow does not train them; their evaluations so far "
                      f"are committed as `partial_log.csv`):\n\n{table}")
