@@ -300,3 +300,18 @@ def test_what_the_workflow_imports_does_not_load_torch():
     code = f"import sys, importlib; [importlib.import_module(m) for m in {sorted(modules)!r}]; print('torch' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                           cwd=REPO).stdout.strip() == "False"
+
+
+@pytest.mark.parametrize("preset", ["six_tasks", "laptop", "dac"])
+def test_every_presets_committed_tables_are_what_its_committed_runs_render(preset, tmp_path):
+    """Not only the default preset's: each committed grid's tables and paper_tables.md render again from
+    its committed runs to the committed bytes (a generator changed without rendering them fails here)."""
+    from algos.analysis.reports import paper_tables, write_tables
+    from algos.core.config import report_paths
+
+    write_tables(preset, tmp_path)
+    paper_tables(preset, tmp_path / "paper_tables.md", tmp_path)
+    committed = {REPO / "results" / preset / path.name: path for path in tmp_path.iterdir()}
+    committed[REPO / report_paths(preset)[0]] = committed.pop(REPO / "results" / preset / "paper_tables.md")
+    stale = [str(path.relative_to(REPO)) for path, fresh in committed.items() if path.read_bytes() != fresh.read_bytes()]
+    assert not stale, f"render them again (python -m algos report tables / paper_tables --preset {preset}): {stale}"
