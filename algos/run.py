@@ -11,12 +11,15 @@ define ``rollout_policy(run_dir, cfg, episodes, seed)`` and ``check_bfloat16(cfg
 from __future__ import annotations
 
 import importlib
+from dataclasses import is_dataclass
 from pathlib import Path
 from types import ModuleType
 
 import torch
 
+from algos.core.errors import ConfigError
 from algos.core.registry import METHODS
+from algos.core.settings import RunSettings
 from algos.data.experts import rollout_episodes
 from algos.data.run_data import run_dataset
 from algos.harness.context import float_mode
@@ -26,6 +29,27 @@ from algos.harness.run import evaluation, finished_run_config, keeping_finished_
 def method_module(algo: str) -> ModuleType:
     """The module of the registry's method ``algo``."""
     return importlib.import_module(METHODS[algo].module)
+
+
+def section_settings(algo: str) -> type:
+    """The frozen dataclass of ``algo``'s settings section: its module's ``Settings``."""
+    module, section = method_module(algo), METHODS[algo].section
+    found = getattr(module, "Settings", None)
+    if not (is_dataclass(found) and found.__dataclass_params__.frozen):
+        raise ConfigError(f"{module.__name__} (method {algo!r}) declares no Settings, the frozen dataclass of its "
+                          f"section {section!r} (docs/adding-a-method.md); found {found!r}")
+    return found
+
+
+def run_settings(config: dict) -> RunSettings:
+    """The typed settings of the resolved run config ``config`` (``algos.harness.run.prepare_batch``'s)."""
+    return RunSettings.from_config(config, section_settings(config["algo"]))
+
+
+def saved_settings(config: dict) -> RunSettings:
+    """The typed settings of a run's ``config.yaml`` read back (``RunSettings.from_saved``: the keys
+    added since it was written take the values its run had)."""
+    return RunSettings.from_saved(config, section_settings(config["algo"]))
 
 
 def _check_bfloat16(cfg: dict) -> None:

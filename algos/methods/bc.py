@@ -7,7 +7,9 @@ training: every log row has ``interactions = 0``; one row per ``eval_every_epoch
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import torch
@@ -23,6 +25,24 @@ from algos.harness.networks import (DeterministicPolicy, ObsNormalizer, determin
 
 load_policy = load_deterministic_policy  # (run_dir, cfg) -> obs -> action of policy.pt
 EXTRA_COLUMNS = ("epoch", "train_loss", "val_loss", "best_val_loss")
+
+
+@dataclass(frozen=True)
+class BcSettings:
+    """The ``bc`` section: the policy network and its supervised training."""
+
+    policy_hidden: tuple[int, ...]  # the policy's hidden widths (the Ours family's network)
+    leaky_slope: float  # the leaky ReLUs' negative slope, in [0, 1)
+    lr: float  # Adam's learning rate
+    batch_size: int  # pairs per Adam step
+    val_fraction: float  # the dataset's pairs held out for validation, in (0, 1)
+    max_epochs: int  # epochs at most
+    patience: int  # epochs without a better validation loss before stopping
+    eval_every_epochs: int  # epochs between evaluations
+    obs_norm: Literal["none", "expert"]  # none: raw observations; expert: standardised by the dataset's
+
+
+Settings = BcSettings  # the bc section's settings, which the run dispatcher builds (algos/run.py)
 
 
 def split(n: int, val_fraction: float, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:

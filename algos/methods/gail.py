@@ -10,7 +10,9 @@ the discriminator takes ``disc_steps`` full-batch Adam steps on that rollout aga
 from __future__ import annotations
 
 import io
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import torch
@@ -30,6 +32,33 @@ from algos.harness.networks import expert_pairs, tanh_mlp
 
 EXTRA_COLUMNS = ("iteration", "disc_loss", "disc_expert_acc", "disc_gen_acc", "gen_reward_mean",
                  "true_ep_return")
+
+
+@dataclass(frozen=True)
+class GailSettings:
+    """The ``gail`` section: the TRPO generator, its critic and the discriminator."""
+
+    policy_hidden: tuple[int, ...]  # the TRPO policy's and value net's hidden widths (tanh)
+    disc_hidden: tuple[int, ...]  # the discriminator's hidden widths (tanh)
+    steps_per_iter: int  # state-action pairs per TRPO iteration
+    iterations: int  # TRPO iterations
+    max_kl: float  # TRPO's KL bound per step
+    cg_damping: float  # damping of the conjugate gradient's Fisher products
+    cg_max_steps: int  # conjugate gradient steps
+    gamma: float  # discount, in (0, 1]
+    gae_lambda: float  # GAE's lambda, in [0, 1]
+    critic_lr: float  # the value net's Adam learning rate
+    n_critic_updates: int  # value net epochs per iteration
+    critic_batch_size: int  # the value net's minibatch
+    disc_lr: float  # the discriminator's Adam learning rate
+    disc_steps: int  # full-batch Adam steps of the discriminator per iteration
+    disc_entropy: float  # coefficient of the discriminator's entropy bonus
+    expert_subsample: int  # keep every k-th expert pair
+    obs_norm: Literal["none", "expert"]  # none: raw observations; expert: standardised by the dataset's
+    checkpoint_every_iters: int  # iterations between checkpoints
+
+
+Settings = GailSettings  # the gail section's settings, which the run dispatcher builds (algos/run.py)
 
 
 class Discriminator(nn.Module):

@@ -15,7 +15,9 @@ standardised by the expert data's statistics. Every real step counts as an inter
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import torch
@@ -30,6 +32,35 @@ from algos.harness.networks import BoundedPolicy, expert_pairs, module_actor, ta
 from algos.methods.gail import Discriminator, discriminator_loss
 
 EXTRA_COLUMNS = ("iteration", "model_loss", "disc_loss", "policy_objective", "policy_std")
+
+
+@dataclass(frozen=True)
+class MgailSettings:
+    """The ``mgail`` section: the policy, the forward model, the discriminator and their updates."""
+
+    policy_hidden: tuple[int, ...]  # the stochastic policy's hidden widths (tanh)
+    model_hidden: tuple[int, ...]  # the forward model's hidden widths (tanh, residual)
+    disc_hidden: tuple[int, ...]  # the discriminator's hidden widths (tanh)
+    policy_lr: float  # the policy's Adam learning rate
+    model_lr: float  # the forward model's Adam learning rate
+    disc_lr: float  # the discriminator's Adam learning rate
+    init_log_std: float  # the policy's log std at the start
+    horizon: int  # imagined rollout length
+    gamma: float  # discount of the imagined return, in (0, 1]
+    batch_size: int  # pairs per minibatch step
+    buffer_size: int  # capacity of the learner's replay buffer
+    steps_per_iter: int  # real steps per iteration (whole episodes)
+    iterations: int  # iterations
+    model_updates: int  # forward model steps per iteration
+    disc_updates: int  # discriminator steps per iteration
+    policy_updates: int  # policy steps per iteration
+    disc_entropy: float  # coefficient of the discriminator's entropy bonus
+    expert_subsample: int  # keep every k-th expert pair
+    obs_norm: Literal["none", "expert"]  # none: raw observations; expert: standardised by the dataset's
+    checkpoint_every_iters: int  # iterations between checkpoints
+
+
+Settings = MgailSettings  # the mgail section's settings, which the run dispatcher builds (algos/run.py)
 
 
 class GaussianPolicy(BoundedPolicy):

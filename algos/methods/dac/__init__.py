@@ -24,18 +24,21 @@ Observations are standardised (``obs_norm``) before the indicator is appended; a
 to [-1, 1] (the expert's too). One checkpoint file at an episode end (``checkpoint.py``) holds the TD3
 model, the replay buffer, the discriminator and the RNG states; training episode e resets with a seed of
 its own, so a resumed run repeats an uninterrupted one. ``training.py`` holds the loop (``train``) and
-reads the final actor back (``load_policy``).
+reads the final actor back (``load_policy``); ``settings.py`` holds the ``dac`` section's settings.
 """
 
 from algos.methods.dac.buffer import DiscriminatorReplayBuffer
 from algos.methods.dac.checkpoint import checkpoint_state
 from algos.methods.dac.discriminator import (Discriminator, DiscriminatorTrainer, discriminator_loss, expert_data,
                                              gradient_penalty)
+from algos.methods.dac.settings import DacSettings
 from algos.methods.dac.td3 import AbsorbingCritic, AbsorbingTD3Policy, DACTD3, configure, make_generator
 from algos.methods.dac.training import EXTRA_COLUMNS, load_policy, train
 from algos.methods.dac.wrappers import absorbing_state, make_venv
 
-__all__ = ["DACTD3", "EXTRA_COLUMNS", "AbsorbingCritic", "AbsorbingTD3Policy", "Discriminator",
-           "DiscriminatorReplayBuffer", "DiscriminatorTrainer", "absorbing_state", "checkpoint_state", "configure",
-           "discriminator_loss", "expert_data", "gradient_penalty", "load_policy", "make_generator", "make_venv",
-           "train"]
+Settings = DacSettings  # the dac section's settings, which the run dispatcher builds (algos/run.py)
+
+__all__ = ["DACTD3", "EXTRA_COLUMNS", "AbsorbingCritic", "AbsorbingTD3Policy", "DacSettings", "Discriminator",
+           "DiscriminatorReplayBuffer", "DiscriminatorTrainer", "Settings", "absorbing_state", "checkpoint_state",
+           "configure", "discriminator_loss", "expert_data", "gradient_penalty", "load_policy", "make_generator",
+           "make_venv", "train"]

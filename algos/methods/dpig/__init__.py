@@ -31,8 +31,10 @@ from algos.harness.precision import PRODUCTS
 from algos.methods.dpig.algorithm import DPIG, STAT_NAMES, Member, build_agent, max_interactions
 from algos.methods.dpig.batch import AVERAGED_POLICY, MemberRun, extra_columns, train_batch
 from algos.methods.dpig.optim import FAST, RMSprop, TFRMSprop
+from algos.methods.dpig.settings import DpigSettings
 from algos.methods.dpig.stacked import StackedMLP, StackedPolicy, stacked_actor
 
+Settings = DpigSettings  # the dpig section's settings, which the run dispatcher builds (algos/run.py)
 load_policy = load_deterministic_policy  # (run_dir, cfg) -> obs -> action of policy.pt
 
 
@@ -51,6 +53,6 @@ def rollout_policy(run_dir: Path, cfg: dict, episodes: int, seed: int) -> list[E
     return rollout_stacked(cfg["task"], act, 1, episodes, seed)[0]
 
 
-__all__ = ["AVERAGED_POLICY", "DPIG", "FAST", "STAT_NAMES", "Member", "MemberRun", "RMSprop", "StackedMLP",
-           "StackedPolicy", "TFRMSprop", "build_agent", "check_bfloat16", "extra_columns", "load_policy",
-           "max_interactions", "rollout_policy", "stacked_actor", "train_batch"]
+__all__ = ["AVERAGED_POLICY", "DPIG", "FAST", "STAT_NAMES", "DpigSettings", "Member", "MemberRun", "RMSprop",
+           "Settings", "StackedMLP", "StackedPolicy", "TFRMSprop", "build_agent", "check_bfloat16", "extra_columns",
+           "load_policy", "max_interactions", "rollout_policy", "stacked_actor", "train_batch"]
