@@ -2,10 +2,12 @@
 loaded and replayed. It sits above the methods; ``algos.harness.run`` does the run directory's
 bookkeeping around the calls (one run = one directory, ``results/<preset>/<task>/ds<N>/<algo>/seed<K>/``).
 
-A method's module defines ``train(cfg, run_dir, dataset, performance)`` (a batched one
-``train_batch(cfgs, run_dirs, dataset, performance)``) and ``load_policy(run_dir, cfg)``, and may
-define ``rollout_policy(run_dir, cfg, episodes, seed)`` and ``check_bfloat16(cfg)``
-(docs/adding-a-method.md).
+A method's module declares ``Settings``, the frozen dataclass of its settings section, and defines
+``train(settings, run_dir, dataset, performance)`` (a batched one ``train_batch(settings, run_dirs,
+dataset, performance)``, ``settings`` a list) and ``load_policy(run_dir, settings)``, and may define
+``rollout_policy(run_dir, settings, episodes, seed)`` and ``check_bfloat16(settings)``
+(docs/adding-a-method.md). The dispatcher builds each run's ``RunSettings`` (``algos.core.settings``)
+once from its resolved config, which stays a dict where it is recorded and compared.
 """
 
 from __future__ import annotations
@@ -52,11 +54,11 @@ def saved_settings(config: dict) -> RunSettings:
     return RunSettings.from_saved(config, section_settings(config["algo"]))
 
 
-def _check_bfloat16(cfg: dict) -> None:
+def _check_bfloat16(config: dict) -> None:
     """The method's own refusal of bfloat16 settings it cannot train, if its module has one."""
-    check = getattr(method_module(cfg["algo"]), "check_bfloat16", None)
+    check = getattr(method_module(config["algo"]), "check_bfloat16", None)
     if check is not None:
-        check(cfg)
+        check(run_settings(config))
 
 
 def run(algo: str, task: str, ds: int, seed: int, preset: str, out: Path | None = None,
@@ -80,25 +82,27 @@ def run_batch(members: list[tuple[str, int]], task: str, ds: int, preset: str,
                           _check_bfloat16)
     if not batch.todo:
         return batch.dirs
-    cfg, out = batch.todo[0]
-    dataset = run_dataset(cfg)
+    settings = [run_settings(config) for config, _ in batch.todo]
+    outs = [out for _, out in batch.todo]
+    dataset = run_dataset(batch.todo[0][0])
     torch.set_num_threads(threads)
-    module = method_module(cfg["algo"])
-    with float_mode(cfg["flush_denormal"]):
-        if not METHODS[cfg["algo"]].batched:
-            module.train(cfg, out, dataset, batch.performance)
+    first = settings[0]
+    module = method_module(first.algo)
+    with float_mode(first.common.flush_denormal):
+        if not METHODS[first.algo].batched:
+            module.train(first, outs[0], dataset, batch.performance)
             return batch.dirs
         with keeping_finished_logs(batch):
-            module.train_batch([c for c, _ in batch.todo], [o for _, o in batch.todo], dataset, batch.performance)
+            module.train_batch(settings, outs, dataset, batch.performance)
     return batch.dirs
 
 
 def load_policy(out: Path):
     """obs (obs_dim,) -> action (act_dim,) of the final policy of the finished run directory ``out``,
-    and the run's config."""
+    and the run's settings."""
     out = Path(out)
-    cfg = finished_run_config(out)
-    return method_module(cfg["algo"]).load_policy(out, cfg), cfg
+    settings = saved_settings(finished_run_config(out))
+    return method_module(settings.algo).load_policy(out, settings), settings
 
 
 def evaluate_run(out: Path, episodes: int | None = None, seed: int | None = None) -> dict:
@@ -109,12 +113,13 @@ def evaluate_run(out: Path, episodes: int | None = None, seed: int | None = None
     before the time limit, the fraction of the policy's action coordinates at a bound over all its
     steps, and the last logged mean return (``algos.harness.run.evaluation``).
     """
-    act, cfg = load_policy(out)
-    episodes, seed = episodes or cfg["eval_episodes"], cfg["eval_seed"] if seed is None else seed
-    module = method_module(cfg["algo"])
-    with float_mode(cfg.get("flush_denormal", False)):  # runs from before the setting kept denormals
+    act, settings = load_policy(out)
+    common = settings.common
+    episodes, seed = episodes or common.eval_episodes, common.eval_seed if seed is None else seed
+    module = method_module(settings.algo)
+    with float_mode(common.flush_denormal):
         if hasattr(module, "rollout_policy"):  # a method that evaluates its own way (the Ours family)
-            played = module.rollout_policy(Path(out), cfg, episodes, seed)
+            played = module.rollout_policy(Path(out), settings, episodes, seed)
         else:
-            played = rollout_episodes(cfg["task"], act, episodes, seed)
-    return evaluation(Path(out), cfg, played, episodes, seed)
+            played = rollout_episodes(settings.task, act, episodes, seed)
+    return evaluation(Path(out), settings, played, episodes, seed)

@@ -32,10 +32,12 @@ import pandas as pd
 import torch
 
 from algos.core.config import run_config
+from algos.core.settings import RunSettings
 from algos.core.tasks import get_task, make_env
 from algos.data.datasets import Dataset, Trajectory
 from algos.harness.context import float_mode
 from algos.methods.dpig import build_agent, train_batch
+from algos.run import run_settings
 from benchmarks.bench_dpig_update import time_it
 
 VARIANTS = ("ours", "ours_nossf", "ours_int")
@@ -55,33 +57,34 @@ def synthetic_dataset():
 PERFORMANCE = {"random": {"mean": 0.0}, "expert": {"mean": 1.0}}
 
 
-def configs(preset: str, k: int, interactions: int, device: str, precision: str = "float32") -> list[dict]:
+def configs(preset: str, k: int, interactions: int, device: str, precision: str = "float32") -> list[RunSettings]:
     overrides = [f"dpig.max_interactions={interactions}", f"common.eval_every={interactions}",
                  "common.eval_episodes=1", "dpig.checkpoint_every=1000000000", f"common.device={device}",
                  f"common.precision={precision}"]
-    return [run_config(preset, VARIANTS[i % 3], TASK, 4, i // 3, overrides) for i in range(k)]
+    return [run_settings({**run_config(preset, VARIANTS[i % 3], TASK, 4, i // 3, overrides), "threads": 1})
+            for i in range(k)]
 
 
-def training_seconds(cfgs: list[dict]) -> float:
-    """Wall seconds of training of ``cfgs`` as one batch (evaluation excluded)."""
+def training_seconds(settings: list[RunSettings]) -> float:
+    """Wall seconds of training of the runs ``settings`` as one batch (evaluation excluded)."""
     with tempfile.TemporaryDirectory() as tmp:
-        dirs = [Path(tmp) / f"run{i}" for i in range(len(cfgs))]
+        dirs = [Path(tmp) / f"run{i}" for i in range(len(settings))]
         for d in dirs:
             d.mkdir()
-        with float_mode(cfgs[0]["flush_denormal"]):
-            train_batch(cfgs, dirs, synthetic_dataset(), PERFORMANCE)
+        with float_mode(settings[0].common.flush_denormal):
+            train_batch(settings, dirs, synthetic_dataset(), PERFORMANCE)
         return float(pd.read_csv(dirs[0] / "log.csv")["wall_time_s"].iloc[-1])
 
 
 def measure(preset: str, k: int, interactions: int, singles: int, rounds: int, device: str,
             precision: str = "float32") -> dict:
     """The batch (in ``precision``) against float32 single runs, interleaved round by round."""
-    cfgs = configs(preset, k, interactions, device, precision)
+    settings = configs(preset, k, interactions, device, precision)
     alone = configs(preset, k, interactions, device)[:min(singles, k)]
     batch_rates, single_rates = [], []
     for _ in range(rounds):
-        batch_rates.append(k * interactions / training_seconds(cfgs))
-        single_rates.append(len(alone) * interactions / sum(training_seconds([c]) for c in alone))
+        batch_rates.append(k * interactions / training_seconds(settings))
+        single_rates.append(len(alone) * interactions / sum(training_seconds([run]) for run in alone))
     return {"batch": max(batch_rates), "single": max(single_rates),
             "ratio": statistics.median(b / s for b, s in zip(batch_rates, single_rates))}
 
@@ -90,8 +93,8 @@ def breakdown(preset: str, k: int, steps: int, device: str) -> dict:
     """Milliseconds per batch step of its parts: ``update`` (all K members' R, V and policy steps),
     ``act`` (K observations to the device, the policies, the actions back to NumPy) and ``env`` (K
     Hopper steps, resets included)."""
-    cfgs = configs(preset, k, steps, device)
-    agent = build_agent(cfgs, synthetic_dataset())
+    settings = configs(preset, k, steps, device)
+    agent = build_agent(settings, synthetic_dataset())
     spec = get_task(TASK)
     fill = min(1000, agent.buffer.states.shape[1])
     for _ in range(fill):  # a buffer to sample from
@@ -108,7 +111,7 @@ def breakdown(preset: str, k: int, steps: int, device: str) -> dict:
             if terminated or truncated:
                 env.reset()
 
-    with float_mode(cfgs[0]["flush_denormal"]):
+    with float_mode(settings[0].common.flush_denormal):
         parts = {"update": time_it(agent.update, steps, device) * 1000,
                  "act": time_it(lambda: agent.act(obs)[1].cpu().numpy(), steps, device) * 1000,
                  "env": time_it(env_step, steps, "cpu") * 1000}

@@ -21,8 +21,8 @@ import yaml
 
 from algos.data.run_data import run_dataset
 from algos.harness.context import float_mode
-from algos.harness.run import LATER_KEYS
 from algos.methods.dpig import build_agent
+from algos.run import saved_settings
 from benchmarks.bench_dpig_update import time_it
 
 
@@ -34,12 +34,11 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=3, help="interleaved rounds; the best is kept")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    cfg = {**LATER_KEYS, **yaml.safe_load((args.checkpoint.parent / "config.yaml").read_text())}
-    cfg["device"] = "cpu"
-    dataset = run_dataset(cfg)
-    agent = build_agent([cfg], dataset)
+    config = {**yaml.safe_load((args.checkpoint.parent / "config.yaml").read_text()), "device": "cpu"}
+    settings = saved_settings(config)
+    agent = build_agent([settings], run_dataset(config))
     state = torch.load(args.checkpoint, weights_only=False)
-    print(f"{args.checkpoint} ({cfg['algo']} {cfg['task']} ds{cfg['ds']}): "
+    print(f"{args.checkpoint} ({settings.algo} {settings.task} ds{settings.ds}): "
           f"{state['counters']['interactions']} interactions, torch threads 1")
     times = {False: [], True: []}
     for _ in range(args.rounds):

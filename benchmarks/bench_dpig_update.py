@@ -23,30 +23,33 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from dataclasses import replace
 
 import numpy as np
 import torch
 
 from algos.core.config import run_config
+from algos.core.settings import build_section
 from algos.data.inputs import standardisation
-from algos.methods.dpig import DPIG, Member
+from algos.methods.dpig import DPIG, DpigSettings, Member
 from tests.plain_dpig import plain_copy, plain_update
 
 
 def make_agent(preset: str, task: str, device: str, hidden: list[int] | None = None,
                precision: str = "float32") -> DPIG:
     """``ours`` with ``preset``'s settings (or every net ``hidden`` wide) and full buffers."""
-    cfg = run_config(preset, "ours", task, 4, 0)["dpig"]
+    dpig = build_section(DpigSettings, run_config(preset, "ours", task, 4, 0)["dpig"], "dpig")
     if hidden:
-        cfg.update(policy_hidden=hidden, reward_hidden=hidden, screening_hidden=hidden)
+        widths = tuple(hidden)
+        dpig = replace(dpig, policy_hidden=widths, reward_hidden=widths, screening_hidden=widths)
     rng = np.random.default_rng(0)
     from algos.core.tasks import get_task
 
     spec = get_task(task)
     states = rng.normal(size=(4000, spec.obs_dim)).astype(np.float32)
     actions = np.tanh(rng.normal(size=(4000, spec.act_dim))).astype(np.float32)
-    agent = DPIG(cfg, [Member("ours", 0, cfg["obs_norm"])], task, states, actions, 10000, torch.device(device),
-                 precision, stats=[standardisation(cfg["obs_norm"], states)])
+    agent = DPIG(dpig, [Member("ours", 0, dpig.obs_norm)], task, states, actions, 10000, torch.device(device),
+                 precision, stats=[standardisation(dpig.obs_norm, states)])
     for s in rng.normal(size=(5000, spec.obs_dim)).astype(np.float32):
         agent.buffer.add(torch.as_tensor(s, device=device)[None], torch.zeros(1, spec.act_dim, device=device))
     return agent
@@ -54,7 +57,7 @@ def make_agent(preset: str, task: str, device: str, hidden: list[int] | None = N
 
 def gemm_shapes(agent: DPIG) -> list[tuple[int, int, int]]:
     """(m, k, n) of every matrix product one update does (m x k times k x n)."""
-    n = agent.cfg["batch_size"]
+    n = agent.dpig.batch_size
     shapes = []
 
     def net(layers, rows, weight_grads, input_grad_first):

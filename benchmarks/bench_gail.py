@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import replace
 
 import numpy as np
 import torch
@@ -18,8 +19,9 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import Logger
 
 from algos.core.config import run_config
+from algos.core.settings import build_section
 from algos.core.tasks import get_task
-from algos.methods.gail import Discriminator, DiscriminatorReward, TrainDiscriminator, make_generator
+from algos.methods.gail import Discriminator, DiscriminatorReward, GailSettings, TrainDiscriminator, make_generator
 
 
 def main() -> None:
@@ -30,19 +32,19 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=None, help="pairs per iteration (default: the preset's)")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    g = run_config(args.preset, "gail", args.task, 4, 0)["gail"]
+    gail = build_section(GailSettings, run_config(args.preset, "gail", args.task, 4, 0)["gail"], "gail")
     if args.steps:
-        g["steps_per_iter"] = args.steps
+        gail = replace(gail, steps_per_iter=args.steps)
     spec = get_task(args.task)
     rng = np.random.default_rng(0)
     expert = (torch.as_tensor(rng.normal(size=(500, spec.obs_dim)), dtype=torch.float32),
               torch.as_tensor(rng.uniform(-1, 1, size=(500, spec.act_dim)), dtype=torch.float32))
-    disc = Discriminator(spec.obs_dim, spec.act_dim, g["disc_hidden"])
-    callback = TrainDiscriminator(disc, torch.optim.Adam(disc.parameters(), lr=g["disc_lr"]), expert,
-                                  g["disc_steps"], g["disc_entropy"])
+    disc = Discriminator(spec.obs_dim, spec.act_dim, gail.disc_hidden)
+    callback = TrainDiscriminator(disc, torch.optim.Adam(disc.parameters(), lr=gail.disc_lr), expert,
+                                  gail.disc_steps, gail.disc_entropy)
     mean, std = np.zeros(spec.obs_dim), np.ones(spec.obs_dim)
-    models = {"bare TRPO": (make_generator(g, make_vec_env(spec.env_id, n_envs=1, seed=0), 0), None),
-              "GAIL": (make_generator(g, DiscriminatorReward(make_vec_env(spec.env_id, n_envs=1, seed=0),
+    models = {"bare TRPO": (make_generator(gail, make_vec_env(spec.env_id, n_envs=1, seed=0), 0), None),
+              "GAIL": (make_generator(gail, DiscriminatorReward(make_vec_env(spec.env_id, n_envs=1, seed=0),
                                                                disc, mean, std), 0), callback)}
     seconds = {name: 0.0 for name in models}
     for name, (model, _) in models.items():
@@ -50,9 +52,9 @@ def main() -> None:
     for _ in range(args.iterations):
         for name, (model, cb) in models.items():
             t0 = time.perf_counter()
-            model.learn(g["steps_per_iter"], reset_num_timesteps=False, callback=cb)
+            model.learn(gail.steps_per_iter, reset_num_timesteps=False, callback=cb)
             seconds[name] += time.perf_counter() - t0
-    print(f"task {spec.env_id}, {g['steps_per_iter']} pairs per iteration, {args.iterations} iterations each")
+    print(f"task {spec.env_id}, {gail.steps_per_iter} pairs per iteration, {args.iterations} iterations each")
     rates = {name: models[name][0].num_timesteps / seconds[name] for name in models}
     for name, rate in rates.items():
         print(f"{name:<10} {rate:8.1f} env steps/s")

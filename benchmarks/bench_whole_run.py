@@ -32,12 +32,13 @@ import torch
 import algos.methods.dpig.batch as batch
 from algos.core.config import run_config
 from algos.core.files import run_dir, run_subdir
+from algos.core.settings import RunSettings
 from algos.data.run_data import run_dataset
 from algos.harness.context import RunContext
 from algos.harness.networks import load_acting, module_actor
 from algos.methods.dpig import DPIG, build_agent
 from algos.methods.dpig.replay import ReplayBuffer
-from algos.run import run_batch
+from algos.run import run_batch, run_settings
 from benchmarks.bench_dpig_update import floor_time, gemm_shapes
 
 TASK, DS, PRESET = "hopper", 4, "six_tasks"
@@ -124,11 +125,11 @@ def whole_run(k: int, interactions: int, threads: int) -> tuple[float, dict[str,
 
 def update_floor(repeats: int = 30) -> float:
     """Seconds of one member's update at the six_tasks widths if every product ran at its own speed."""
-    cfg = run_config(PRESET, "ours", TASK, DS, 0)
-    return floor_time(gemm_shapes(build_agent([cfg], run_dataset(cfg))), repeats, "cpu")
+    config = {**run_config(PRESET, "ours", TASK, DS, 0), "threads": 1}
+    return floor_time(gemm_shapes(build_agent([run_settings(config)], run_dataset(config))), repeats, "cpu")
 
 
-def evaluation_seconds(cfg: dict) -> dict[str, tuple[float, float]]:
+def evaluation_seconds(settings: RunSettings) -> dict[str, tuple[float, float]]:
     """Process CPU seconds of one six_tasks evaluation (10 episodes of the policy and 10 of the averaged
     policy; here the committed trained policy twice), and its episodes' mean length: stepped together
     as the Ours family evaluates (``stacked``), and one episode at a time (``one at a time``, the
@@ -136,8 +137,8 @@ def evaluation_seconds(cfg: dict) -> dict[str, tuple[float, float]]:
     from algos.data.experts import rollout_episodes, rollout_stacked
     from algos.methods.dpig import stacked_actor
 
-    acting, n, seed = load_acting(TRAINED, cfg), cfg["eval_episodes"], cfg["eval_seed"]
-    ways = {"stacked": lambda: rollout_stacked(TASK, stacked_actor([acting, acting], cfg["dpig"]["leaky_slope"]),
+    acting, n, seed = load_acting(TRAINED, settings), settings.common.eval_episodes, settings.common.eval_seed
+    ways = {"stacked": lambda: rollout_stacked(TASK, stacked_actor([acting, acting], settings.method.leaky_slope),
                                                2, n, seed),
             "one at a time": lambda: [rollout_episodes(TASK, module_actor(acting), n, seed) for _ in range(2)]}
     out = {}
@@ -170,8 +171,7 @@ def main() -> None:
           + "".join(f"{label:>14}" for label in rows))
     for name in names:
         print(f"{name:<32}" + "".join(f"{parts.get(name, 0.0) * 1e3:14.3f}" for parts in rows.values()))
-    cfg = run_config(PRESET, "ours", TASK, DS, 0)
-    evaluations = evaluation_seconds(cfg)
+    evaluations = evaluation_seconds(run_settings({**run_config(PRESET, "ours", TASK, DS, 0), "threads": 1}))
     train_5k = 5000 * (rows["batch of 3"]["whole run"] - rows["batch of 3"].get("evaluation", 0.0))
     print(f"\none evaluation of the committed policy {TRAINED} (10 + 10 episodes, mean length "
           f"{evaluations['stacked'][1]:.0f}) against {train_5k:.1f} s of training between two evaluations "

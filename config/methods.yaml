@@ -2,16 +2,17 @@
 #   <name>: the --algo name and the <algo> of a run directory
 #     display: its name in figures and tables
 #     section: the preset section holding its settings (declared in config/schema.yaml)
-#     module:  the module with train(cfg, run_dir, dataset, performance) and load_policy(run_dir, cfg)
+#     module:  the module with Settings (its section's frozen dataclass), train(settings, run_dir, dataset,
+#              performance) and load_policy(run_dir, settings)
 #     color:   its colour in the figures (a matplotlib colour)
 #     beyond_paper: true for a method the paper does not compare with (optional; figures and tables say so)
 #     batched: true for a method whose module trains several runs in one process (optional): it defines
-#              train_batch(cfgs, run_dirs, dataset, performance) in place of train, and a batch's runs
+#              train_batch(settings, run_dirs, dataset, performance) in place of train, and a batch's runs
 #              may differ in algo and seed
 #     batch_may_differ: the keys of its section in which a batch's runs may differ too (optional, with
 #              batched)
 #     bfloat16: true for a method that trains with common.precision: bfloat16 (optional); its module may
-#              define check_bfloat16(cfg), which refuses the settings it cannot train so
+#              define check_bfloat16(settings), which refuses the settings it cannot train so
 #     demos:   the expert dataset it always reads, whatever the preset's common.demos (optional): a
 #              method run again on other data, drawn and tabulated as a row of its own
 ours: {display: Ours, section: dpig, module: algos.methods.dpig, batched: true,

@@ -6,28 +6,29 @@ import pandas as pd
 import pytest
 import torch
 
+from algos.core.settings import build_section
 from algos.data.inputs import standardisation
 from algos.harness.context import TIMING_COLUMNS
-from algos.methods.dpig import DPIG, Member
+from algos.methods.dpig import DPIG, DpigSettings, Member
 from algos.run import run, run_batch
 
 
 TINY = {"policy_hidden": [8, 8], "reward_hidden": [16, 16], "screening_hidden": [16, 16],
-        "leaky_slope": 0.01, "lr": 1e-3, "rms_decay": 0.99, "rms_eps": 1e-10, "batch_size": 16,
-        "buffer_size": 1000, "ssf_eps": 1e-2, "action_noise": 0.0, "obs_norm": "none",
-        "episodes": 2000, "max_interactions": None, "checkpoint_every": 100}
+        "leaky_slope": 0.01, "optimizer": "rmsprop", "lr": 1e-3, "rms_decay": 0.99, "rms_eps": 1e-10,
+        "batch_size": 16, "buffer_size": 1000, "ssf_eps": 1e-2, "action_noise": 0.0, "obs_norm": "none",
+        "reward_grad_penalty": 0.0, "episodes": 2000, "max_interactions": None, "checkpoint_every": 100}
 
 
-def make_agent(algo="ours", seed=0, members=None, **cfg):
+def make_agent(algo="ours", seed=0, members=None, **dpig):
     """A DPIG batch (one ``algo``/``seed`` member unless ``members`` are given) on synthetic Hopper
     data, the same whatever the seeds: expert states shifted by +2, and 100 learner states in each
     member's buffer with its own policy's actions."""
     rng = np.random.default_rng(0)
     expert_s = rng.normal(size=(200, 11)).astype(np.float32) + 2.0
     expert_a = np.tanh(rng.normal(size=(200, 3))).astype(np.float32)
-    members = members or [Member(algo, seed, cfg.get("obs_norm", "none"))]
-    agent = DPIG({**TINY, **cfg}, members, "hopper", expert_s, expert_a, 1000, torch.device("cpu"),
-                 stats=[standardisation(m.obs_norm, expert_s) for m in members])
+    members = members or [Member(algo, seed, dpig.get("obs_norm", "none"))]
+    agent = DPIG(build_section(DpigSettings, {**TINY, **dpig}, "dpig"), members, "hopper", expert_s, expert_a, 1000,
+                 torch.device("cpu"), stats=[standardisation(m.obs_norm, expert_s) for m in members])
     for s in rng.normal(size=(100, 11)).astype(np.float32):  # learner states far from the expert's
         agent.buffer.add(*agent.act(np.stack([s] * len(members))))
     return agent

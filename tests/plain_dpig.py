@@ -14,21 +14,21 @@ import torch
 
 def plain_copy(agent, k: int = 0) -> SimpleNamespace:
     """Member ``k`` of a fresh ``agent`` (no step taken yet), with ``torch.optim.RMSprop`` optimisers."""
-    cfg, size = agent.cfg, agent.buffer.sizes[k]
+    dpig, size = agent.dpig, agent.buffer.sizes[k]
     plain = SimpleNamespace(
-        cfg=cfg, algo=agent.members[k].algo, device=agent.device, policy=agent.policy.member(k),
+        dpig=dpig, algo=agent.members[k].algo, device=agent.device, policy=agent.policy.member(k),
         reward_net=agent.reward_net.member(k), screening_net=agent.screening_net.member(k),
         generator=torch.Generator(device=agent.device).set_state(agent.generators[k].get_state()),
         expert_states=agent.expert_states[k].clone(), expert_actions=agent.expert_actions.clone(),
         buffer_states=agent.buffer.states[k, :size].clone(), buffer_actions=agent.buffer.actions[k, :size].clone())
     for net, opt in (("policy", "policy_opt"), ("reward_net", "reward_opt"), ("screening_net", "screening_opt")):
-        setattr(plain, opt, torch.optim.RMSprop(getattr(plain, net).parameters(), lr=cfg["lr"],
-                                                alpha=cfg["rms_decay"], eps=cfg["rms_eps"]))
+        setattr(plain, opt, torch.optim.RMSprop(getattr(plain, net).parameters(), lr=dpig.lr,
+                                                alpha=dpig.rms_decay, eps=dpig.rms_eps))
     return plain
 
 
 def plain_update(agent: SimpleNamespace) -> None:
-    n, gen, device = agent.cfg["batch_size"], agent.generator, agent.device
+    n, gen, device = agent.dpig.batch_size, agent.generator, agent.device
     n_e, size = len(agent.expert_states), len(agent.buffer_states)
     i_e = torch.randint(n_e, (n,), generator=gen, device=device)
     i_b = torch.randint(size, (n,), generator=gen, device=device)
@@ -51,7 +51,7 @@ def plain_update(agent: SimpleNamespace) -> None:
         s_k = agent.expert_states[torch.randint(n_e, (n,), generator=gen, device=device)]
     else:
         s_k = agent.buffer_states[torch.randint(size, (n,), generator=gen, device=device)]
-    v = 1 / (-torch.log(V(s_k)).squeeze(-1) + agent.cfg["ssf_eps"]) if agent.algo == "ours" else torch.ones(n)
+    v = 1 / (-torch.log(V(s_k)).squeeze(-1) + agent.dpig.ssf_eps) if agent.algo == "ours" else torch.ones(n)
     k_mu = (v.detach() * torch.log(R(s_k, agent.policy(s_k))).squeeze(-1)).mean()
     agent.policy_opt.zero_grad()
     agent.reward_opt.zero_grad()

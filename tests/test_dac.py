@@ -10,12 +10,13 @@ import torch
 
 from algos.core.config import run_config, validate_preset
 from algos.core.errors import ConfigError
+from algos.core.settings import build_section
 from algos.core.tasks import get_task
 from algos.data.datasets import Dataset, Trajectory
 from algos.harness.context import TIMING_COLUMNS
-from algos.methods.dac import (DACTD3, Discriminator, DiscriminatorReplayBuffer, DiscriminatorTrainer, absorbing_state,
-                               checkpoint_state, configure, discriminator_loss, expert_data, gradient_penalty,
-                               make_generator, make_venv)
+from algos.methods.dac import (DACTD3, DacSettings, Discriminator, DiscriminatorReplayBuffer, DiscriminatorTrainer,
+                               absorbing_state, checkpoint_state, configure, discriminator_loss, expert_data,
+                               gradient_penalty, make_generator, make_venv)
 from algos.run import evaluate_run, run
 
 TOOLS = Path(__file__).resolve().parents[1] / "tools"
@@ -23,16 +24,17 @@ TOOLS = Path(__file__).resolve().parents[1] / "tools"
 
 def _smoke_model(task: str, learning_starts: int) -> DACTD3:
     """A smoke-sized DAC generator on ``task`` with a random expert set, ready to ``learn``."""
-    d = {**run_config("smoke", "dac", task, 4, 0)["dac"], "learning_starts": learning_starts}
+    section = {**run_config("smoke", "dac", task, 4, 0)["dac"], "learning_starts": learning_starts}
+    dac = build_section(DacSettings, section, "dac")
     spec = get_task(task)
     mean, std = np.zeros(spec.obs_dim), np.ones(spec.obs_dim)
     torch.manual_seed(0)
     in_dim = spec.obs_dim + 1 + spec.act_dim
-    trainer = DiscriminatorTrainer(Discriminator(in_dim, d["disc_hidden"]), d["disc_lr"],
-                                   (torch.randn(50, in_dim), torch.ones(50)), d["batch_size"], d["grad_penalty"],
+    trainer = DiscriminatorTrainer(Discriminator(in_dim, dac.disc_hidden), dac.disc_lr,
+                                   (torch.randn(50, in_dim), torch.ones(50)), dac.batch_size, dac.grad_penalty,
                                    spec.obs_dim, spec.act_dim)
-    model = make_generator(d, make_venv(task, mean, std, base_seed=0, first_episode=0), 0, buffer_size=2000)
-    configure(model, d, trainer)
+    model = make_generator(dac, make_venv(task, mean, std, base_seed=0, first_episode=0), 0, buffer_size=2000)
+    configure(model, dac, trainer)
     return model
 
 

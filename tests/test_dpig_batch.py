@@ -10,10 +10,11 @@ import pytest
 import torch
 import yaml
 
+from algos.core.config import run_config
 from algos.core.errors import ConfigError, TrainingDiverged
 from algos.harness.networks import mlp
 from algos.methods.dpig import DPIG, MemberRun
-from algos.run import run, run_batch
+from algos.run import run, run_batch, run_settings
 from tests.dpig_helpers import (BATCH, TINY, VARIANTS, counters_of, killed_at_update, log_of, make_agent, run_smoke,
                                 run_smoke_batch)
 
@@ -129,8 +130,8 @@ def test_a_batch_charges_each_member_its_share_of_the_cpu_time():
     from algos.harness.context import RunContext
     from algos.methods.dpig.batch import start_clocks, stop_clocks
 
-    cfg = {"algo": "ours", "task": "reacher", "ds": 4, "seed": 0}
-    runs = [MemberRun(RunContext(cfg, Path(tmp), {}, ()), None) for tmp in ("a", "b", "c")]
+    settings = run_settings({**run_config("smoke", "ours", "reacher", 4, 0), "threads": 1})
+    runs = [MemberRun(RunContext(settings, Path(tmp), {}, ()), None) for tmp in ("a", "b", "c")]
     cpu0 = time.process_time()
     start_clocks(runs[:2])  # c does not train in this stretch
     sum(i * i for i in range(300_000))
@@ -183,7 +184,7 @@ def test_nan_in_one_member_stops_that_member_only(experts_root, tmp_path, monkey
     monkeypatch.setattr(DPIG, "update", original)
     trained = []
     monkeypatch.setattr("algos.methods.dpig.batch.MemberRun.done", lambda self, _done=MemberRun.done: (
-        trained.append(self.cfg["seed"]) or _done(self)))
+        trained.append(self.settings.seed) or _done(self)))
     run_smoke_batch(experts_root, tmp_path, "nan")
     assert set(trained) == {1}
     for k in (0, 2):

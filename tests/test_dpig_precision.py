@@ -15,9 +15,9 @@ from tests.dpig_helpers import VARIANTS, make_agent, run_smoke
 LAPTOP = {"reward_hidden": [256, 256], "screening_hidden": [256, 256], "policy_hidden": [100, 100], "batch_size": 64}
 
 
-def _bfloat16_agent(members, **cfg):
+def _bfloat16_agent(members, **dpig):
     """``make_agent``'s batch with bfloat16 products (the same networks, buffers and draws)."""
-    agent = make_agent(members=members, **cfg)
+    agent = make_agent(members=members, **dpig)
     agent.products = torch.bfloat16
     for net in (agent.policy.net, agent.reward_net, agent.screening_net):
         net.products = torch.bfloat16

@@ -23,10 +23,10 @@ class Method:
     name: str  # the --algo name and the <algo> of a run directory
     display: str  # in figures and tables
     section: str  # the preset section of its settings
-    module: str  # defines train(cfg, run_dir, dataset, performance) and load_policy(run_dir, cfg)
+    module: str  # declares Settings, defines train(settings, run_dir, dataset, performance) and load_policy
     color: str  # in the figures
     beyond_paper: bool = False  # a method the paper does not compare with
-    batched: bool = False  # its module defines train_batch(cfgs, run_dirs, dataset, performance) instead
+    batched: bool = False  # its module defines train_batch(settings, run_dirs, dataset, performance) instead
     # the keys of its section in which the runs of a batch may differ besides algo and seed
     batch_may_differ: tuple[str, ...] = ()
     bfloat16: bool = False  # it trains with common.precision: bfloat16

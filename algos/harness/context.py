@@ -26,6 +26,7 @@ from torch import nn
 
 from algos.core.files import PARTIAL_LOG, atomic_write_text, save_checkpoint
 from algos.core.performance import prr
+from algos.core.settings import RunSettings
 from algos.data.experts import rollout_returns
 from algos.harness.networks import module_actor
 
@@ -106,16 +107,16 @@ class RunLog:
 class RunContext:
     """One run directory as its method sees it.
 
-    :param cfg: the run's resolved config (``config.yaml``).
+    :param settings: the run's settings (of its ``config.yaml``).
     :param extra_columns: the method's ``log.csv`` columns after the shared ``LOG_COLUMNS``.
 
     A batch of runs in one process stops its members' clocks itself, each with its share of the CPU
     time (the Ours family's batch trainer), before it evaluates or checkpoints them.
     """
 
-    def __init__(self, cfg: dict, run_dir: Path, performance: dict, extra_columns: Sequence[str]):
-        self.cfg, self.run_dir, self.performance = cfg, Path(run_dir), performance
-        self.tag = f"{cfg['algo']} {cfg['task']} ds{cfg['ds']} seed{cfg['seed']}"
+    def __init__(self, settings: RunSettings, run_dir: Path, performance: dict, extra_columns: Sequence[str]):
+        self.settings, self.run_dir, self.performance = settings, Path(run_dir), performance
+        self.tag = f"{settings.algo} {settings.task} ds{settings.ds} seed{settings.seed}"
         self.log, self.clock = RunLog(self.run_dir, extra_columns), TrainingClock()
         self._last = (0, 0.0)  # (interactions or updates, wall seconds) at the last row: the printed rate
 
@@ -150,21 +151,23 @@ class RunContext:
     def eval_due(self, before: int, after: int) -> bool:
         """Whether an evaluation falls due between ``before`` and ``after`` interactions: every
         ``eval_every`` interactions."""
-        every = self.cfg["eval_every"]
+        every = self.settings.common.eval_every
         return before // every != after // every
 
     def next_eval(self, interactions: int, total: int) -> int:
         """The interaction count of the next scheduled evaluation after ``interactions`` (at most ``total``)."""
-        return min((interactions // self.cfg["eval_every"] + 1) * self.cfg["eval_every"], total)
+        every = self.settings.common.eval_every
+        return min((interactions // every + 1) * every, total)
 
     def evaluate(self, act: Callable[[np.ndarray], np.ndarray] | nn.Module,
                  device: torch.device | None = None) -> list[float]:
         """Returns of the run's evaluation episodes (``eval_episodes``, seeds from ``eval_seed``) of ``act``:
         obs -> action, or a torch policy of raw observations (evaluated in eval mode)."""
+        task, common = self.settings.task, self.settings.common
         with self.not_training():
             if isinstance(act, nn.Module):
-                return evaluate(self.cfg["task"], act, self.cfg["eval_episodes"], self.cfg["eval_seed"], device)
-            return rollout_returns(self.cfg["task"], act, self.cfg["eval_episodes"], self.cfg["eval_seed"])
+                return evaluate(task, act, common.eval_episodes, common.eval_seed, device)
+            return rollout_returns(task, act, common.eval_episodes, common.eval_seed)
 
     def log_row(self, counters: dict, returns: Sequence[float], **extra) -> None:
         """Append a ``log.csv`` row: ``counters`` (interactions, episodes, updates), the training time so

@@ -11,6 +11,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from algos.core.settings import RunSettings
 from algos.harness.precision import PRODUCTS, lowp_products
 
 
@@ -90,14 +91,14 @@ def deterministic_policy_state(acting: nn.Sequential, hidden: Sequence[int], lea
             "act_dim": policy.net[-1].out_features, "hidden": list(hidden), "leaky_slope": leaky_slope}
 
 
-def load_deterministic_policy(run_dir: Path, cfg: dict | None = None):
+def load_deterministic_policy(run_dir: Path, settings: RunSettings | None = None):
     """obs -> action (NumPy) of the ``policy.pt`` that a DPIG or BC run wrote, as evaluation acts."""
-    return module_actor(load_acting(run_dir, cfg))
+    return module_actor(load_acting(run_dir, settings))
 
 
-def load_acting(run_dir: Path, cfg: dict | None = None) -> nn.Sequential:
+def load_acting(run_dir: Path, settings: RunSettings | None = None) -> nn.Sequential:
     """The ``ObsNormalizer`` + ``DeterministicPolicy`` of the ``policy.pt`` that a DPIG or BC run
-    wrote, in eval mode, its products in the run's precision."""
+    wrote, in eval mode, its products in the run's precision (float32 without ``settings``)."""
     saved = torch.load(run_dir / "policy.pt", weights_only=False)
     obs_dim, act_dim = saved["obs_dim"], saved["act_dim"]
     placeholder = np.zeros(act_dim, dtype=np.float32)  # the state dict holds the normaliser and the bounds
@@ -105,7 +106,7 @@ def load_acting(run_dir: Path, cfg: dict | None = None) -> nn.Sequential:
                            DeterministicPolicy(obs_dim, act_dim, saved["hidden"], saved["leaky_slope"],
                                                placeholder, placeholder))
     acting.load_state_dict(saved["policy"])
-    precision = (cfg or {}).get("precision", "float32")
+    precision = settings.common.precision if settings else "float32"
     return lowp_products(acting, PRODUCTS[precision]).eval()
 
 

@@ -29,6 +29,7 @@ from algos.core.errors import ConfigError, TrainingDiverged
 from algos.core.files import atomic_write_text, run_dir
 from algos.core.performance import prr, read_performance
 from algos.core.registry import METHODS
+from algos.core.settings import LATER_KEYS, RunSettings
 from algos.data.experts import Episode
 from algos.data.inputs import coordinate_kinds
 from algos.data.run_data import run_dataset, run_dataset_sha256
@@ -37,8 +38,6 @@ from algos.harness.precision import bfloat16_missing
 # may differ between a run and its resumption: the dataset's hash is checked on its own (configs written
 # before it was recorded have none), and the preset's deviations are words about the settings, not settings
 NOT_COMPARED = ("threads", "batch", "demos_sha256", "deviations")
-# keys added since runs were first written, as those runs had them
-LATER_KEYS = {"precision": "float32", "episode_constant": "data"}
 # A finished member's log.csv, copied when another member of its batch diverged: Snakemake deletes a
 # failed job's outputs, and the rerun restores the copy instead of training the member again.
 KEPT_LOG = "log.kept.csv"
@@ -193,12 +192,12 @@ def finished_run_config(out: Path) -> dict:
     return yaml.safe_load((out / "config.yaml").read_text())
 
 
-def evaluation(out: Path, cfg: dict, played: list[Episode], episodes: int, seed: int) -> dict:
-    """What a replay of the finished run ``out`` (config ``cfg``) gives from the ``played`` episodes (of
+def evaluation(out: Path, settings: RunSettings, played: list[Episode], episodes: int, seed: int) -> dict:
+    """What a replay of the finished run ``out`` (``settings``) gives from the ``played`` episodes (of
     the ``episodes`` asked for, from ``seed``): the returns, their mean and PRR, the episodes' lengths,
     how many the task ended (a fall) before the time limit, the fraction of the policy's action
     coordinates at a bound over all its steps, and the last logged mean return."""
-    performance = read_performance(Path(cfg["experts_root"]) / cfg["task"])
+    performance = read_performance(Path(settings.experts_root) / settings.task)
     last = pd.read_csv(out / "log.csv").iloc[-1]
     returns = [e.ret for e in played]
     mean = float(np.mean(returns))

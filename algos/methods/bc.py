@@ -16,6 +16,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from algos.core.settings import RunSettings
 from algos.core.tasks import get_task
 from algos.data.datasets import Dataset
 from algos.data.inputs import input_stats
@@ -23,7 +24,7 @@ from algos.harness.context import RandomStreams, RunContext
 from algos.harness.networks import (DeterministicPolicy, ObsNormalizer, deterministic_policy_state,
                                     load_deterministic_policy)
 
-load_policy = load_deterministic_policy  # (run_dir, cfg) -> obs -> action of policy.pt
+load_policy = load_deterministic_policy  # (run_dir, settings) -> obs -> action of policy.pt
 EXTRA_COLUMNS = ("epoch", "train_loss", "val_loss", "best_val_loss")
 
 
@@ -52,19 +53,19 @@ def split(n: int, val_fraction: float, rng: np.random.Generator) -> tuple[np.nda
     return order[n_val:], order[:n_val]
 
 
-def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None:
-    b, task, seed = cfg["bc"], cfg["task"], cfg["seed"]
-    spec, device = get_task(task), torch.device(cfg["device"])
+def train(settings: RunSettings[BcSettings], run_dir: Path, dataset: Dataset, performance: dict) -> None:
+    bc, seed = settings.method, settings.seed
+    spec, device = get_task(settings.task), torch.device(settings.common.device)
     states, actions = dataset.states_actions()
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     generator = torch.Generator(device=device).manual_seed(seed)
     streams = RandomStreams(rng, generator)
-    normalizer = ObsNormalizer(*input_stats(b["obs_norm"], dataset, cfg["episode_constant"])).to(device)
-    policy = DeterministicPolicy(spec.obs_dim, spec.act_dim, b["policy_hidden"], b["leaky_slope"],
+    normalizer = ObsNormalizer(*input_stats(bc.obs_norm, dataset, settings.common.episode_constant)).to(device)
+    policy = DeterministicPolicy(spec.obs_dim, spec.act_dim, bc.policy_hidden, bc.leaky_slope,
                                  spec.action_low, spec.action_high).to(device)
-    opt = torch.optim.Adam(policy.parameters(), lr=b["lr"])
-    train_idx, val_idx = split(len(states), b["val_fraction"], rng)
+    opt = torch.optim.Adam(policy.parameters(), lr=bc.lr)
+    train_idx, val_idx = split(len(states), bc.val_fraction, rng)
     with torch.no_grad():
         s_all = normalizer(torch.as_tensor(states, device=device))
     a_all = torch.as_tensor(actions, device=device)
@@ -72,7 +73,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     acting = nn.Sequential(normalizer, policy)
     state = {"epoch": 0, "updates": 0, "best_val": float("inf"), "best": None, "since_best": 0,
              "train_loss": float("nan"), "logged_best": False}
-    ctx = RunContext(cfg, run_dir, performance, EXTRA_COLUMNS)
+    ctx = RunContext(settings, run_dir, performance, EXTRA_COLUMNS)
     ckpt = ctx.restore()
     if ckpt:
         policy.load_state_dict(ckpt["policy"])
@@ -94,11 +95,11 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     ctx.clock.start()
     if not ctx.log.rows:
         log_row(val_loss())
-    while state["epoch"] < b["max_epochs"] and state["since_best"] < b["patience"]:
+    while state["epoch"] < bc.max_epochs and state["since_best"] < bc.patience:
         order = torch.randperm(len(s_tr), generator=generator, device=device)
         losses = []
-        for start in range(0, len(order), b["batch_size"]):
-            i = order[start:start + b["batch_size"]]
+        for start in range(0, len(order), bc.batch_size):
+            i = order[start:start + bc.batch_size]
             loss = F.mse_loss(policy(s_tr[i]), a_tr[i])
             opt.zero_grad(set_to_none=True)
             loss.backward()
@@ -113,11 +114,11 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
                          best={k: v.clone() for k, v in policy.state_dict().items()})
         else:
             state["since_best"] += 1
-        if state["epoch"] % b["eval_every_epochs"] == 0:
+        if state["epoch"] % bc.eval_every_epochs == 0:
             log_row(val)
     if not state["logged_best"]:  # else resumed from the checkpoint of the kept policy's row
         policy.load_state_dict(state["best"])
         state["logged_best"] = True
         log_row(val_loss())  # the kept (best) policy
-    ctx.save_policy(deterministic_policy_state(acting, b["policy_hidden"], b["leaky_slope"]))
+    ctx.save_policy(deterministic_policy_state(acting, bc.policy_hidden, bc.leaky_slope))
     ctx.finish()

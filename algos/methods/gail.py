@@ -10,6 +10,7 @@ the discriminator takes ``disc_steps`` full-batch Adam steps on that rollout aga
 from __future__ import annotations
 
 import io
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -24,6 +25,7 @@ from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.vec_env import VecEnvWrapper
 from torch import nn
 
+from algos.core.settings import RunSettings
 from algos.core.tasks import get_task
 from algos.data.datasets import Dataset
 from algos.data.inputs import input_stats
@@ -64,7 +66,7 @@ Settings = GailSettings  # the gail section's settings, which the run dispatcher
 class Discriminator(nn.Module):
     """tanh perceptron on concat(s, a): (B, obs_dim), (B, act_dim) -> logit (B,)."""
 
-    def __init__(self, obs_dim: int, act_dim: int, hidden: list[int]):
+    def __init__(self, obs_dim: int, act_dim: int, hidden: Sequence[int]):
         super().__init__()
         self.net = tanh_mlp(obs_dim + act_dim, hidden, 1)
 
@@ -169,13 +171,14 @@ class TrainDiscriminator(BaseCallback):
         self.stats = {**stats, "disc_loss": float(loss.detach()), "gen_reward_mean": float(buf.rewards.mean())}
 
 
-def make_generator(g: dict, venv, seed: int) -> TRPO:
+def make_generator(gail: GailSettings, venv, seed: int) -> TRPO:
     """sb3-contrib TRPO with the ``gail`` section's settings and a (pi, vf) = policy_hidden tanh net."""
-    return TRPO("MlpPolicy", venv, n_steps=g["steps_per_iter"], batch_size=g["critic_batch_size"],
-                gamma=g["gamma"], gae_lambda=g["gae_lambda"], cg_max_steps=g["cg_max_steps"],
-                cg_damping=g["cg_damping"], n_critic_updates=g["n_critic_updates"],
-                learning_rate=g["critic_lr"], target_kl=g["max_kl"], seed=seed, device="cpu",
-                policy_kwargs={"net_arch": {"pi": g["policy_hidden"], "vf": g["policy_hidden"]}})
+    widths = list(gail.policy_hidden)
+    return TRPO("MlpPolicy", venv, n_steps=gail.steps_per_iter, batch_size=gail.critic_batch_size,
+                gamma=gail.gamma, gae_lambda=gail.gae_lambda, cg_max_steps=gail.cg_max_steps,
+                cg_damping=gail.cg_damping, n_critic_updates=gail.n_critic_updates,
+                learning_rate=gail.critic_lr, target_kl=gail.max_kl, seed=seed, device="cpu",
+                policy_kwargs={"net_arch": {"pi": widths, "vf": widths}})
 
 
 def generator_actor(model: TRPO, mean: np.ndarray, std: np.ndarray):
@@ -188,17 +191,17 @@ def generator_actor(model: TRPO, mean: np.ndarray, std: np.ndarray):
     return act
 
 
-def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None:
-    g, task, seed = cfg["gail"], cfg["task"], cfg["seed"]
-    spec = get_task(task)
-    mean, std = input_stats(g["obs_norm"], dataset, cfg["episode_constant"])
-    s_e, a_e = expert_pairs(dataset, g["expert_subsample"])
+def train(settings: RunSettings[GailSettings], run_dir: Path, dataset: Dataset, performance: dict) -> None:
+    gail, seed = settings.method, settings.seed
+    spec = get_task(settings.task)
+    mean, std = input_stats(gail.obs_norm, dataset, settings.common.episode_constant)
+    s_e, a_e = expert_pairs(dataset, gail.expert_subsample)
     expert = (torch.as_tensor((s_e - mean) / std, dtype=torch.float32), torch.as_tensor(a_e))
     torch.manual_seed(seed)
-    disc = Discriminator(spec.obs_dim, spec.act_dim, g["disc_hidden"])
-    disc_opt = torch.optim.Adam(disc.parameters(), lr=g["disc_lr"])
-    callback = TrainDiscriminator(disc, disc_opt, expert, g["disc_steps"], g["disc_entropy"])
-    ctx = RunContext(cfg, run_dir, performance, EXTRA_COLUMNS)
+    disc = Discriminator(spec.obs_dim, spec.act_dim, gail.disc_hidden)
+    disc_opt = torch.optim.Adam(disc.parameters(), lr=gail.disc_lr)
+    callback = TrainDiscriminator(disc, disc_opt, expert, gail.disc_steps, gail.disc_entropy)
+    ctx = RunContext(settings, run_dir, performance, EXTRA_COLUMNS)
     streams = RandomStreams(numpy_global=True)  # TRPO samples its minibatches with NumPy's global generator
     state, iteration = ctx.restore(), 0  # one checkpoint file: the TRPO model's zip as bytes, and the rest
     if state:
@@ -212,7 +215,7 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
         model = TRPO.load(io.BytesIO(state["model"]), env=venv, device="cpu")
         streams.restore(state["rng"])  # after the load: it seeds the global generators from the run's seed
     else:
-        model = make_generator(g, venv, seed)
+        model = make_generator(gail, venv, seed)
     model.set_logger(Logger(folder=None, output_formats=[]))
     act = generator_actor(model, mean, std)
 
@@ -235,27 +238,27 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     ctx.clock.start()
     if not ctx.log.rows:
         log_row()
-    while iteration < g["iterations"]:
+    while iteration < gail.iterations:
         before = model.num_timesteps
-        model.learn(g["steps_per_iter"], reset_num_timesteps=False, callback=callback)  # one iteration
+        model.learn(gail.steps_per_iter, reset_num_timesteps=False, callback=callback)  # one iteration
         iteration += 1
-        last = iteration == g["iterations"]
+        last = iteration == gail.iterations
         if ctx.eval_due(before, model.num_timesteps) or last:
             log_row()
-        if iteration % g["checkpoint_every_iters"] == 0 and not last:
+        if iteration % gail.checkpoint_every_iters == 0 and not last:
             checkpoint()
     ctx.save_policy({"policy": model.policy.state_dict(), "obs_mean": mean, "obs_std": std,
-                     "hidden": g["policy_hidden"]})
+                     "hidden": list(gail.policy_hidden)})
     ctx.finish()
 
 
-def load_policy(run_dir: Path, cfg: dict):
+def load_policy(run_dir: Path, settings: RunSettings[GailSettings]):
     """obs -> action of the run's final generator (``policy.pt``), as evaluation acts."""
     from stable_baselines3.common.env_util import make_vec_env
 
     saved = torch.load(run_dir / "policy.pt", weights_only=False)
-    venv = make_vec_env(get_task(cfg["task"]).env_id, n_envs=1)
-    model = make_generator(cfg["gail"], venv, cfg["seed"])
+    venv = make_vec_env(get_task(settings.task).env_id, n_envs=1)
+    model = make_generator(settings.method, venv, settings.seed)
     model.policy.load_state_dict(saved["policy"])
     venv.close()
     return generator_actor(model, saved["obs_mean"], saved["obs_std"])

@@ -15,6 +15,7 @@ standardised by the expert data's statistics. Every real step counts as an inter
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -24,6 +25,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from algos.core.settings import RunSettings
 from algos.core.tasks import get_task, make_env
 from algos.data.datasets import Dataset
 from algos.data.inputs import input_stats
@@ -66,7 +68,7 @@ Settings = MgailSettings  # the mgail section's settings, which the run dispatch
 class GaussianPolicy(BoundedPolicy):
     """a = center + scale * tanh(net(s)) + exp(log_std) * noise: (B, obs_dim) -> (B, act_dim)."""
 
-    def __init__(self, obs_dim: int, act_dim: int, hidden: list[int], low, high, init_log_std: float):
+    def __init__(self, obs_dim: int, act_dim: int, hidden: Sequence[int], low, high, init_log_std: float):
         super().__init__(low, high)
         self.net = tanh_mlp(obs_dim, hidden, act_dim)
         self.log_std = nn.Parameter(torch.full((act_dim,), float(init_log_std)))
@@ -81,7 +83,7 @@ class GaussianPolicy(BoundedPolicy):
 class ForwardModel(nn.Module):
     """Residual dynamics on standardised states: f(s, a) = s + g(s, a)."""
 
-    def __init__(self, obs_dim: int, act_dim: int, hidden: list[int]):
+    def __init__(self, obs_dim: int, act_dim: int, hidden: Sequence[int]):
         super().__init__()
         self.net = tanh_mlp(obs_dim + act_dim, hidden, obs_dim)
 
@@ -126,30 +128,30 @@ def policy_step(policy, model, disc, optimizer, s0, noise, gamma) -> float:
     return float(objective.detach())
 
 
-def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None:
-    m, task, seed = cfg["mgail"], cfg["task"], cfg["seed"]
-    spec = get_task(task)
-    env = make_env(task)
-    mean, std = input_stats(m["obs_norm"], dataset, cfg["episode_constant"])
+def train(settings: RunSettings[MgailSettings], run_dir: Path, dataset: Dataset, performance: dict) -> None:
+    mgail, seed = settings.method, settings.seed
+    spec = get_task(settings.task)
+    env = make_env(settings.task)
+    mean, std = input_stats(mgail.obs_norm, dataset, settings.common.episode_constant)
     norm = lambda x: torch.as_tensor((x - mean) / std, dtype=torch.float32)  # noqa: E731
-    s_e, a_e = expert_pairs(dataset, m["expert_subsample"])
+    s_e, a_e = expert_pairs(dataset, mgail.expert_subsample)
     s_e, a_e = norm(s_e), torch.as_tensor(a_e)
     torch.manual_seed(seed)
     generator = torch.Generator().manual_seed(seed)
     streams = RandomStreams(generator=generator)
-    policy = GaussianPolicy(spec.obs_dim, spec.act_dim, m["policy_hidden"], spec.action_low,
-                            spec.action_high, m["init_log_std"])
-    model = ForwardModel(spec.obs_dim, spec.act_dim, m["model_hidden"])
-    disc = Discriminator(spec.obs_dim, spec.act_dim, m["disc_hidden"])
-    opts = {"policy": torch.optim.Adam(policy.parameters(), lr=m["policy_lr"]),
-            "model": torch.optim.Adam(model.parameters(), lr=m["model_lr"]),
-            "disc": torch.optim.Adam(disc.parameters(), lr=m["disc_lr"])}
-    buffer = {k: torch.zeros(m["buffer_size"], d) for k, d in
+    policy = GaussianPolicy(spec.obs_dim, spec.act_dim, mgail.policy_hidden, spec.action_low,
+                            spec.action_high, mgail.init_log_std)
+    model = ForwardModel(spec.obs_dim, spec.act_dim, mgail.model_hidden)
+    disc = Discriminator(spec.obs_dim, spec.act_dim, mgail.disc_hidden)
+    opts = {"policy": torch.optim.Adam(policy.parameters(), lr=mgail.policy_lr),
+            "model": torch.optim.Adam(model.parameters(), lr=mgail.model_lr),
+            "disc": torch.optim.Adam(disc.parameters(), lr=mgail.disc_lr)}
+    buffer = {k: torch.zeros(mgail.buffer_size, d) for k, d in
               (("s", spec.obs_dim), ("a", spec.act_dim), ("s2", spec.obs_dim))}
     fill = {"size": 0, "next": 0}
     counters = {"interactions": 0, "episodes": 0, "iteration": 0, "updates": 0}
     stats = {"model_loss": float("nan"), "disc_loss": float("nan"), "policy_objective": float("nan")}
-    ctx = RunContext(cfg, run_dir, performance, EXTRA_COLUMNS)
+    ctx = RunContext(settings, run_dir, performance, EXTRA_COLUMNS)
     nets = {"policy": policy, "model": model, "disc": disc}
     ckpt = ctx.restore()
     if ckpt:
@@ -172,10 +174,10 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     ctx.clock.start()
     if not ctx.log.rows:
         log_row()
-    n = m["batch_size"]
-    while counters["iteration"] < m["iterations"]:
+    n = mgail.batch_size
+    while counters["iteration"] < mgail.iterations:
         collected = 0
-        while collected < m["steps_per_iter"]:  # whole episodes of the stochastic policy
+        while collected < mgail.steps_per_iter:  # whole episodes of the stochastic policy
             obs, _ = env.reset(seed=seed * 1_000_000 + counters["episodes"])
             done = False
             while not done:
@@ -187,35 +189,35 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
                 done = terminated or truncated
                 i = fill["next"]
                 buffer["s"][i], buffer["a"][i], buffer["s2"][i] = s, torch.as_tensor(a_env), norm(obs)
-                fill["next"], fill["size"] = (i + 1) % m["buffer_size"], min(fill["size"] + 1, m["buffer_size"])
+                fill["next"], fill["size"] = (i + 1) % mgail.buffer_size, min(fill["size"] + 1, mgail.buffer_size)
                 collected += 1
                 counters["interactions"] += 1
             counters["episodes"] += 1
-        for _ in range(m["model_updates"]):  # forward model on the learner's own transitions
+        for _ in range(mgail.model_updates):  # forward model on the learner's own transitions
             i = sample(n)
             loss = F.mse_loss(model(buffer["s"][i], buffer["a"][i]), buffer["s2"][i])
             opts["model"].zero_grad(set_to_none=True)
             loss.backward()
             opts["model"].step()
         stats["model_loss"] = float(loss.detach())
-        for _ in range(m["disc_updates"]):  # D: expert pairs against the learner's pairs
+        for _ in range(mgail.disc_updates):  # D: expert pairs against the learner's pairs
             i, j = sample(n), torch.randint(len(s_e), (n,), generator=generator)
             loss, _ = discriminator_loss(disc, (s_e[j], a_e[j]), (buffer["s"][i], buffer["a"][i]),
-                                         m["disc_entropy"])
+                                         mgail.disc_entropy)
             opts["disc"].zero_grad(set_to_none=True)
             loss.backward()
             opts["disc"].step()
         stats["disc_loss"] = float(loss.detach())
-        for _ in range(m["policy_updates"]):  # end to end through f and D, from real states
-            noise = torch.randn(m["horizon"], n, spec.act_dim, generator=generator)
+        for _ in range(mgail.policy_updates):  # end to end through f and D, from real states
+            noise = torch.randn(mgail.horizon, n, spec.act_dim, generator=generator)
             stats["policy_objective"] = policy_step(policy, model, disc, opts["policy"],
-                                                    buffer["s"][sample(n)], noise, m["gamma"])
-        counters["updates"] += m["policy_updates"]
+                                                    buffer["s"][sample(n)], noise, mgail.gamma)
+        counters["updates"] += mgail.policy_updates
         counters["iteration"] += 1
         if ctx.eval_due(counters["interactions"] - collected, counters["interactions"]) or \
-                counters["iteration"] == m["iterations"]:
+                counters["iteration"] == mgail.iterations:
             log_row()
-        if counters["iteration"] % m["checkpoint_every_iters"] == 0:
+        if counters["iteration"] % mgail.checkpoint_every_iters == 0:
             ctx.checkpoint({**{k: v.state_dict() for k, v in nets.items()},
                             **{f"{k}_opt": v.state_dict() for k, v in opts.items()},
                             "buffer": {k: v[:fill["size"]].clone() for k, v in buffer.items()}, "fill": dict(fill),
@@ -225,12 +227,12 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     ctx.finish()
 
 
-def load_policy(run_dir: Path, cfg: dict):
+def load_policy(run_dir: Path, settings: RunSettings[MgailSettings]):
     """obs -> mean action of the run's final policy (``policy.pt``), as evaluation acts."""
-    m, spec = cfg["mgail"], get_task(cfg["task"])
+    mgail, spec = settings.method, get_task(settings.task)
     saved = torch.load(run_dir / "policy.pt", weights_only=False)
-    policy = GaussianPolicy(spec.obs_dim, spec.act_dim, m["policy_hidden"], spec.action_low,
-                            spec.action_high, m["init_log_std"])
+    policy = GaussianPolicy(spec.obs_dim, spec.act_dim, mgail.policy_hidden, spec.action_low,
+                            spec.action_high, mgail.init_log_std)
     acting = MeanAction(policy, saved["obs_mean"], saved["obs_std"])
     acting.load_state_dict(saved["policy"])
     return module_actor(acting.eval())

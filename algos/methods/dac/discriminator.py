@@ -3,6 +3,8 @@ its expert inputs (absorbing pairs included) and its trainer."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 import torch
 import torch.nn.functional as F
@@ -40,7 +42,7 @@ class Discriminator(nn.Module):
     """tanh perceptron on x = concat(s, a), (B, obs_dim + 1 + act_dim) -> logit (B,); orthogonal weights
     (gain 1) and zero biases, as DAC's code."""
 
-    def __init__(self, in_dim: int, hidden: list[int]):
+    def __init__(self, in_dim: int, hidden: Sequence[int]):
         super().__init__()
         self.net = tanh_mlp(in_dim, hidden, 1)
         for layer in self.net:

@@ -15,6 +15,7 @@ from stable_baselines3.td3.policies import TD3Policy
 from algos.core.errors import TrainingDiverged
 from algos.methods.dac.buffer import DiscriminatorReplayBuffer
 from algos.methods.dac.discriminator import DiscriminatorTrainer
+from algos.methods.dac.settings import DacSettings
 from algos.methods.dac.wrappers import with_indicator
 
 
@@ -71,27 +72,27 @@ class DACTD3(TD3):
             self.discriminator_trainer.record(stats)
 
 
-def make_generator(d: dict, venv: DummyVecEnv, seed: int, buffer_size: int) -> DACTD3:
+def make_generator(dac: DacSettings, venv: DummyVecEnv, seed: int, buffer_size: int) -> DACTD3:
     """SB3's TD3 with the ``dac`` section's settings (one gradient step per ``train_freq`` step). Its
     Adams, like the discriminator's, are torch's fused kernel: the same update, and on Hopper 1.15x the
     interactions per CPU second of the per-tensor loop (docs/dac.md)."""
     act_dim = venv.action_space.shape[0]
-    return DACTD3(AbsorbingTD3Policy, venv, learning_rate=d["critic_lr"], buffer_size=buffer_size,
-                  learning_starts=d["learning_starts"], batch_size=d["batch_size"], tau=d["tau"], gamma=d["gamma"],
-                  train_freq=1, gradient_steps=d["updates_per_step"],
-                  action_noise=NormalActionNoise(np.zeros(act_dim), np.full(act_dim, d["exploration_noise"])),
-                  replay_buffer_class=DiscriminatorReplayBuffer, policy_delay=d["policy_delay"],
-                  target_policy_noise=d["target_noise"], target_noise_clip=d["target_noise_clip"],
-                  policy_kwargs={"net_arch": d["policy_hidden"], "optimizer_kwargs": {"fused": True}},
+    return DACTD3(AbsorbingTD3Policy, venv, learning_rate=dac.critic_lr, buffer_size=buffer_size,
+                  learning_starts=dac.learning_starts, batch_size=dac.batch_size, tau=dac.tau, gamma=dac.gamma,
+                  train_freq=1, gradient_steps=dac.updates_per_step,
+                  action_noise=NormalActionNoise(np.zeros(act_dim), np.full(act_dim, dac.exploration_noise)),
+                  replay_buffer_class=DiscriminatorReplayBuffer, policy_delay=dac.policy_delay,
+                  target_policy_noise=dac.target_noise, target_noise_clip=dac.target_noise_clip,
+                  policy_kwargs={"net_arch": list(dac.policy_hidden), "optimizer_kwargs": {"fused": True}},
                   seed=seed, device="cpu")
 
 
-def configure(model: DACTD3, d: dict, trainer: DiscriminatorTrainer) -> None:
+def configure(model: DACTD3, dac: DacSettings, trainer: DiscriminatorTrainer) -> None:
     """Attach what a saved model does not hold: the discriminator, DAC's schedule, a silent logger."""
     model.discriminator_trainer = trainer
     model.replay_buffer.discriminator = trainer.discriminator
-    model.actor_lr, model.critic_lr = d["actor_lr"], d["critic_lr"]
-    model.actor_delay, model.actor_lr_halving = d["actor_delay"], d["actor_lr_halving"]
+    model.actor_lr, model.critic_lr = dac.actor_lr, dac.critic_lr
+    model.actor_delay, model.actor_lr_halving = dac.actor_delay, dac.actor_lr_halving
     model.set_logger(Logger(folder=None, output_formats=[]))
 
 

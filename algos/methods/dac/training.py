@@ -10,36 +10,38 @@ import numpy as np
 import torch
 
 from algos.core.errors import TrainingDiverged
+from algos.core.settings import RunSettings
 from algos.core.tasks import get_task
 from algos.data.datasets import Dataset
 from algos.data.inputs import input_stats
 from algos.harness.context import TRAIN_SEED_OFFSET, RunContext
 from algos.methods.dac.checkpoint import CheckpointAtEpisodeEnds, checkpoint_state, load_checkpoint
 from algos.methods.dac.discriminator import STAT_NAMES, Discriminator, DiscriminatorTrainer, expert_data
+from algos.methods.dac.settings import DacSettings
 from algos.methods.dac.td3 import AbsorbingTD3Policy, configure, generator_actor, make_generator
 from algos.methods.dac.wrappers import make_venv
 
 EXTRA_COLUMNS = (*STAT_NAMES, "absorbing_reward", "true_ep_return")
 
 
-def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None:
-    """Train DAC for ``cfg`` into ``run_dir``, resuming from its checkpoint if there is one."""
-    d, task, seed = cfg["dac"], cfg["task"], cfg["seed"]
-    spec, total = get_task(task), d["max_interactions"]
-    mean, std = input_stats(d["obs_norm"], dataset, cfg["episode_constant"])
-    expert = expert_data(dataset, d["expert_subsample"], mean, std, spec.action_low, spec.action_high)
+def train(settings: RunSettings[DacSettings], run_dir: Path, dataset: Dataset, performance: dict) -> None:
+    """Train DAC for ``settings`` into ``run_dir``, resuming from its checkpoint if there is one."""
+    dac, task, seed = settings.method, settings.task, settings.seed
+    spec, total = get_task(task), dac.max_interactions
+    mean, std = input_stats(dac.obs_norm, dataset, settings.common.episode_constant)
+    expert = expert_data(dataset, dac.expert_subsample, mean, std, spec.action_low, spec.action_high)
     torch.manual_seed(seed)
-    trainer = DiscriminatorTrainer(Discriminator(spec.obs_dim + 1 + spec.act_dim, d["disc_hidden"]), d["disc_lr"],
-                                   expert, d["batch_size"], d["grad_penalty"], spec.obs_dim, spec.act_dim)
+    trainer = DiscriminatorTrainer(Discriminator(spec.obs_dim + 1 + spec.act_dim, dac.disc_hidden), dac.disc_lr,
+                                   expert, dac.batch_size, dac.grad_penalty, spec.obs_dim, spec.act_dim)
     base_seed = seed * 1_000_000 + TRAIN_SEED_OFFSET
-    ctx = RunContext(cfg, run_dir, performance, EXTRA_COLUMNS)
+    ctx = RunContext(settings, run_dir, performance, EXTRA_COLUMNS)
     state = ctx.restore()
     if state:
         model = load_checkpoint(state, make_venv(task, mean, std, base_seed, state["episodes"]), trainer)
     else:
         # room for the interactions and one absorbing transition per terminated episode
-        model = make_generator(d, make_venv(task, mean, std, base_seed, 0), seed, min(d["buffer_size"], 2 * total))
-    configure(model, d, trainer)
+        model = make_generator(dac, make_venv(task, mean, std, base_seed, 0), seed, min(dac.buffer_size, 2 * total))
+    configure(model, dac, trainer)
     act = generator_actor(model.policy, mean, std)
 
     def log_row() -> None:
@@ -57,19 +59,19 @@ def train(cfg: dict, run_dir: Path, dataset: Dataset, performance: dict) -> None
     ctx.clock.start()
     if not ctx.log.rows:
         log_row()
-    callback = CheckpointAtEpisodeEnds(checkpoint, d["checkpoint_every"], model.num_timesteps)
+    callback = CheckpointAtEpisodeEnds(checkpoint, dac.checkpoint_every, model.num_timesteps)
     while model.num_timesteps < total:
         model.learn(ctx.next_eval(model.num_timesteps, total) - model.num_timesteps, callback=callback,
                     log_interval=None, reset_num_timesteps=False)
         log_row()
     ctx.save_policy({"actor": model.policy.actor.state_dict(), "obs_mean": mean, "obs_std": std,
-                     "hidden": d["policy_hidden"]})  # the actor alone acts
+                     "hidden": list(dac.policy_hidden)})  # the actor alone acts
     ctx.finish()
 
 
-def load_policy(run_dir: Path, cfg: dict):
+def load_policy(run_dir: Path, settings: RunSettings[DacSettings]):
     """obs -> action of the run's final actor (``policy.pt``), as evaluation acts."""
-    saved, spec = torch.load(run_dir / "policy.pt", weights_only=False), get_task(cfg["task"])
+    saved, spec = torch.load(run_dir / "policy.pt", weights_only=False), get_task(settings.task)
     obs_space = gym.spaces.Box(-np.inf, np.inf, (spec.obs_dim + 1,), np.float32)
     act_space = gym.spaces.Box(spec.action_low, spec.action_high, dtype=np.float32)
     policy = AbsorbingTD3Policy(obs_space, act_space, lambda _: 0.0, net_arch=saved["hidden"])

@@ -25,6 +25,7 @@ checkpoint, so member k computes what a single run with its seed computes.
 from pathlib import Path
 
 from algos.core.errors import ConfigError
+from algos.core.settings import RunSettings
 from algos.data.experts import Episode, rollout_stacked
 from algos.harness.networks import load_acting, load_deterministic_policy
 from algos.harness.precision import PRODUCTS
@@ -35,22 +36,21 @@ from algos.methods.dpig.settings import DpigSettings
 from algos.methods.dpig.stacked import StackedMLP, StackedPolicy, stacked_actor
 
 Settings = DpigSettings  # the dpig section's settings, which the run dispatcher builds (algos/run.py)
-load_policy = load_deterministic_policy  # (run_dir, cfg) -> obs -> action of policy.pt
+load_policy = load_deterministic_policy  # (run_dir, settings) -> obs -> action of policy.pt
 
 
-def check_bfloat16(cfg: dict) -> None:
+def check_bfloat16(run: RunSettings[DpigSettings]) -> None:
     """Refuse ``common.precision: bfloat16`` with settings the trainer computes in float32 only."""
-    if cfg["dpig"]["reward_grad_penalty"] > 0:
+    if run.method.reward_grad_penalty > 0:
         raise ConfigError("common.precision: bfloat16 with dpig.reward_grad_penalty > 0: the penalty's double "
                           "backward is float32 only; use --set common.precision=float32")
 
 
-def rollout_policy(run_dir: Path, cfg: dict, episodes: int, seed: int) -> list[Episode]:
+def rollout_policy(run_dir: Path, run: RunSettings[DpigSettings], episodes: int, seed: int) -> list[Episode]:
     """Episodes of the run's ``policy.pt`` stepped together, as its training evaluated it (so a run's
     last log row is replayed exactly on the kind of CPU that trained it)."""
-    act = stacked_actor([load_acting(run_dir, cfg)], cfg["dpig"]["leaky_slope"],
-                        PRODUCTS[cfg.get("precision", "float32")])
-    return rollout_stacked(cfg["task"], act, 1, episodes, seed)[0]
+    act = stacked_actor([load_acting(run_dir, run)], run.method.leaky_slope, PRODUCTS[run.common.precision])
+    return rollout_stacked(run.task, act, 1, episodes, seed)[0]
 
 
 __all__ = ["AVERAGED_POLICY", "DPIG", "FAST", "STAT_NAMES", "DpigSettings", "Member", "MemberRun", "RMSprop",

@@ -11,6 +11,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from algos.core.settings import RunSettings
 from algos.core.tasks import get_task
 from algos.data.datasets import Dataset
 from algos.data.inputs import input_stats
@@ -18,6 +19,7 @@ from algos.harness.networks import DeterministicPolicy, ObsNormalizer, mlp
 from algos.harness.precision import PRODUCTS, lowp_products
 from algos.methods.dpig.optim import load_optimizer_member, make_optimizer, optimizer_member
 from algos.methods.dpig.replay import ReplayBuffer
+from algos.methods.dpig.settings import DpigSettings
 from algos.methods.dpig.stacked import StackedMLP, StackedPolicy, per_member
 
 STAT_NAMES = ("reward_loss", "screening_loss", "policy_loss", "v_mean")  # the order of update()'s values
@@ -45,7 +47,7 @@ class DPIG:
     """The networks, buffers and optimisers of a batch of runs, and the update of Algorithm 1
     (lines 11-18) for all of them at once.
 
-    :param cfg: the ``dpig`` section the members share (its ``obs_norm`` is each member's own).
+    :param dpig: the ``dpig`` section the members share (its ``obs_norm`` is each member's own).
     :param members: each run's variant, seed and ``obs_norm``; member k's networks start as a single
         run's with its seed (``torch.manual_seed(seed)``, then policy, R, V) and it draws from its own
         ``torch.Generator`` seeded with its seed.
@@ -58,27 +60,27 @@ class DPIG:
         (``algos.data.inputs.input_stats`` of its ``obs_norm``).
     """
 
-    def __init__(self, cfg: dict, members: Sequence[Member], task: str, expert_states: np.ndarray,
+    def __init__(self, dpig: DpigSettings, members: Sequence[Member], task: str, expert_states: np.ndarray,
                  expert_actions: np.ndarray, capacity: int, device: torch.device, precision: str = "float32", *,
                  stats: Sequence[tuple[np.ndarray, np.ndarray]]):
         spec = get_task(task)
-        self.cfg, self.members, self.device = cfg, list(members), device
+        self.dpig, self.members, self.device = dpig, list(members), device
         self.products = PRODUCTS[precision]
-        slope = cfg["leaky_slope"]
+        slope = dpig.leaky_slope
         policies, reward_nets, screening_nets = [], [], []
         for m in self.members:
             torch.manual_seed(m.seed)
-            policies.append(DeterministicPolicy(spec.obs_dim, spec.act_dim, cfg["policy_hidden"], slope,
+            policies.append(DeterministicPolicy(spec.obs_dim, spec.act_dim, dpig.policy_hidden, slope,
                                                 spec.action_low, spec.action_high))
-            reward_nets.append(mlp(spec.obs_dim + spec.act_dim, cfg["reward_hidden"], 1, slope))
-            screening_nets.append(mlp(spec.obs_dim, cfg["screening_hidden"], 1, slope))
+            reward_nets.append(mlp(spec.obs_dim + spec.act_dim, dpig.reward_hidden, 1, slope))
+            screening_nets.append(mlp(spec.obs_dim, dpig.screening_hidden, 1, slope))
         self.policy = StackedPolicy(policies, slope, spec.action_low, spec.action_high, self.products).to(device)
         self.reward_net = StackedMLP(reward_nets, slope, self.products).to(device)
         self.screening_net = StackedMLP(screening_nets, slope, self.products).to(device)
         self._refresh(self.policy.net, self.reward_net, self.screening_net)
-        self.policy_opt = make_optimizer(self.policy.parameters(), cfg)
-        self.reward_opt = make_optimizer(self.reward_net.parameters(), cfg)
-        self.screening_opt = make_optimizer(self.screening_net.parameters(), cfg)
+        self.policy_opt = make_optimizer(self.policy.parameters(), dpig)
+        self.reward_opt = make_optimizer(self.reward_net.parameters(), dpig)
+        self.screening_opt = make_optimizer(self.screening_net.parameters(), dpig)
         self.normalizers = [ObsNormalizer(mean, std).to(device) for mean, std in stats]
         raw = torch.as_tensor(expert_states, device=device)
         with torch.no_grad():  # each member's B_E, in its own input scaling, (K, n_E, obs_dim)
@@ -86,13 +88,13 @@ class DPIG:
         self.expert_actions = torch.as_tensor(expert_actions, device=device)
         self.buffer = ReplayBuffer(len(self.members), capacity, spec.obs_dim, spec.act_dim, device)
         # beyond the paper: an exponential moving average of the policy's weights, evaluated, never acted on
-        self.avg_decay = cfg.get("policy_avg_decay")
+        self.avg_decay = dpig.policy_avg_decay
         self.policy_avg = [torch.zeros_like(p) for p in self.policy.parameters()] if self.avg_decay else []
         self.generators = []
         for m in self.members:
             self.generators.append(torch.Generator(device=device))
             self.generators[-1].manual_seed(m.seed)
-        n = cfg["batch_size"]  # -1 on the n expert rows, +1 on the n learner rows of the R and V steps
+        n = dpig.batch_size  # -1 on the n expert rows, +1 on the n learner rows of the R and V steps
         self.label_sign = torch.cat([-torch.ones(n, 1), torch.ones(n, 1)])[None].to(device)
         self._member_masks()
 
@@ -168,7 +170,7 @@ class DPIG:
         member k's seed draws, in its order (``u`` once R's gradient is due, ``i_k`` once R and V
         have stepped; the order of draws within one generator is all that matters)."""
         n_e, device = len(self.expert_actions), self.device
-        penalty = self.cfg.get("reward_grad_penalty", 0.0) > 0
+        penalty = self.dpig.reward_grad_penalty > 0
         draws = {"i_e": [], "i_b": [], "u": [], "i_k": []}
         for gen, size, from_expert in zip(self.generators, self.buffer.sizes, self.from_expert):
             draws["i_e"].append(torch.randint(n_e, (n,), generator=gen, device=device))
@@ -199,14 +201,14 @@ class DPIG:
         if not self.use_ssf.any():
             return ones
         neg_log_v = per_member(F.softplus, -self.screening_net.logit_forward(states)[-1].squeeze(-1))  # -log sigmoid
-        return torch.where(self.use_ssf[:, None], 1.0 / (neg_log_v + self.cfg["ssf_eps"]), ones)
+        return torch.where(self.use_ssf[:, None], 1.0 / (neg_log_v + self.dpig.ssf_eps), ones)
 
     def update(self) -> torch.Tensor:
         """One update of R, V and the policy of every member (Algorithm 1, lines 11-18).
 
         Returns a (K, 4) tensor: reward loss -K_r, screening loss -K_v, policy loss -K_mu, mean v.
         """
-        n = self.cfg["batch_size"]
+        n = self.dpig.batch_size
         draws = self.draw(n)
         # Lines 11-12: N expert pairs from B_E, N learner pairs from B_beta.
         i_e, i_b = draws["i_e"], draws["i_b"]
@@ -237,7 +239,7 @@ class DPIG:
     def _add_grad_penalty(self, x_e: torch.Tensor, x_b: torch.Tensor, u: torch.Tensor) -> None:
         """Add the gradient of ``reward_grad_penalty`` x the penalty (not part of -K_r) to R's .grad."""
         params = list(self.reward_net.parameters())
-        penalty = self.cfg["reward_grad_penalty"] * reward_grad_penalty(self.reward_net, x_e, x_b, u).sum()
+        penalty = self.dpig.reward_grad_penalty * reward_grad_penalty(self.reward_net, x_e, x_b, u).sum()
         for p, g in zip(params, torch.autograd.grad(penalty, params, materialize_grads=True)):
             p.grad.add_(g)
 
@@ -289,22 +291,22 @@ class DPIG:
             load_optimizer_member(getattr(self, name), k, state[name])
 
 
-def max_interactions(cfg: dict) -> int:
+def max_interactions(run: RunSettings[DpigSettings]) -> int:
     """The run's budget: ``max_interactions``, or M episodes of the task's full length."""
-    d = cfg["dpig"]
-    return d["max_interactions"] or d["episodes"] * get_task(cfg["task"]).max_episode_steps
+    dpig = run.method
+    return dpig.max_interactions or dpig.episodes * get_task(run.task).max_episode_steps
 
 
-def build_agent(cfgs: Sequence[dict], dataset: Dataset) -> DPIG:
-    """The fresh networks, optimisers and buffers of the runs ``cfgs`` (run configs that may differ
-    in algo, seed, dpig.obs_norm and budget only); a checkpoint's state loads into them. The replay
-    buffers hold the longest member's run (or buffer_size)."""
+def build_agent(settings: Sequence[RunSettings[DpigSettings]], dataset: Dataset) -> DPIG:
+    """The fresh networks, optimisers and buffers of the runs ``settings`` (which may differ in algo,
+    seed, dpig.obs_norm and budget only); a checkpoint's state loads into them. The replay buffers hold
+    the longest member's run (or buffer_size)."""
     expert_states, expert_actions = dataset.states_actions()
-    cfg = cfgs[0]
-    d = cfg["dpig"]
-    members = [Member(c["algo"], c["seed"], c["dpig"]["obs_norm"]) for c in cfgs]
-    by_mode = {mode: input_stats(mode, dataset, cfg["episode_constant"]) for mode in {m.obs_norm for m in members}}
+    first = settings[0]
+    dpig, common = first.method, first.common
+    members = [Member(run.algo, run.seed, run.method.obs_norm) for run in settings]
+    by_mode = {mode: input_stats(mode, dataset, common.episode_constant) for mode in {m.obs_norm for m in members}}
     stats = [by_mode[m.obs_norm] for m in members]
-    return DPIG(d, members, cfg["task"], expert_states, expert_actions,
-                min(d["buffer_size"], max(max_interactions(c) for c in cfgs)), torch.device(cfg["device"]),
-                cfg.get("precision", "float32"), stats=stats)
+    return DPIG(dpig, members, first.task, expert_states, expert_actions,
+                min(dpig.buffer_size, max(max_interactions(run) for run in settings)), torch.device(common.device),
+                common.precision, stats=stats)

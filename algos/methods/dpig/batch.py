@@ -13,12 +13,14 @@ import torch
 
 from algos.core.errors import TrainingDiverged
 from algos.core.performance import prr
+from algos.core.settings import RunSettings
 from algos.core.tasks import get_task, make_env
 from algos.data.datasets import Dataset
 from algos.data.experts import rollout_stacked
 from algos.harness.context import TRAIN_SEED_OFFSET, RandomStreams, RunContext
 from algos.harness.networks import deterministic_policy_state
 from algos.methods.dpig.algorithm import DPIG, STAT_NAMES, build_agent, max_interactions
+from algos.methods.dpig.settings import DpigSettings
 from algos.methods.dpig.stacked import stacked_actor
 
 AVERAGED_POLICY = "policy_avg.pt"
@@ -28,9 +30,9 @@ AVG_COLUMNS = ("return_mean_avg", "prr_avg")  # the averaged policy's evaluation
 ENDED_BY = "ended_by"
 
 
-def extra_columns(d: dict) -> tuple[str, ...]:
-    """The ``log.csv`` columns of a run with ``dpig`` section ``d`` after the common ones."""
-    return (*(AVG_COLUMNS if d.get("policy_avg_decay") else ()), *STAT_NAMES, ENDED_BY)
+def extra_columns(dpig: DpigSettings) -> tuple[str, ...]:
+    """The ``log.csv`` columns of a run with the ``dpig`` section ``dpig`` after the common ones."""
+    return (*(AVG_COLUMNS if dpig.policy_avg_decay else ()), *STAT_NAMES, ENDED_BY)
 
 
 @dataclass
@@ -47,15 +49,15 @@ class MemberRun:
     last_ckpt: int = 0
 
     @property
-    def cfg(self) -> dict:
-        return self.ctx.cfg
+    def settings(self) -> RunSettings[DpigSettings]:
+        return self.ctx.settings
 
     def ended_by(self) -> str:
         """"episodes" once the run has completed M episodes, else "max_interactions" once it has
         reached its cap, else "" (it goes on)."""
-        if self.counters["episodes"] >= self.cfg["dpig"]["episodes"]:
+        if self.counters["episodes"] >= self.settings.method.episodes:
             return "episodes"
-        return "max_interactions" if self.counters["interactions"] >= max_interactions(self.cfg) else ""
+        return "max_interactions" if self.counters["interactions"] >= max_interactions(self.settings) else ""
 
     def done(self) -> bool:
         return bool(self.ended_by())
@@ -65,13 +67,13 @@ class MemberRun:
                 f"(update {self.counters['updates']}); last good checkpoint {self.ctx.checkpoint_path}")
 
 
-def evaluate_policies(agent: DPIG, k: int, updates: int, cfg: dict) -> list[list[float]]:
+def evaluate_policies(agent: DPIG, k: int, updates: int, run: RunSettings[DpigSettings]) -> list[list[float]]:
     """Returns of member k's evaluation episodes (``eval_episodes``, seeds from ``eval_seed``): its
     policy's, and its averaged policy's where it has one, their episodes stepped together."""
     acting = [agent.acting_policy(k)] + ([agent.averaged_policy(k, updates)] if agent.avg_decay else [])
     with torch.no_grad():
-        act = stacked_actor([a.eval() for a in acting], cfg["dpig"]["leaky_slope"], agent.products)
-    played = rollout_stacked(cfg["task"], act, len(acting), cfg["eval_episodes"], cfg["eval_seed"])
+        act = stacked_actor([a.eval() for a in acting], run.method.leaky_slope, agent.products)
+    played = rollout_stacked(run.task, act, len(acting), run.common.eval_episodes, run.common.eval_seed)
     return [[e.ret for e in episodes] for episodes in played]
 
 
@@ -87,19 +89,20 @@ def stop_clocks(runs: Sequence[MemberRun]) -> None:
         r.ctx.clock.stop(share=1 / len(runs))
 
 
-def train_batch(cfgs: Sequence[dict], run_dirs: Sequence[Path], dataset: Dataset, performance: dict) -> None:
-    """Run Algorithm 1 for the runs ``cfgs`` at once, each into its run directory, each resuming from
+def train_batch(settings: Sequence[RunSettings[DpigSettings]], run_dirs: Sequence[Path], dataset: Dataset,
+                performance: dict) -> None:
+    """Run Algorithm 1 for the runs ``settings`` at once, each into its run directory, each resuming from
     its own checkpoint if it has one.
 
     A member that diverges (a NaN or inf in a loss or an action) stops, its last good checkpoint
     kept; the others go on, and ``TrainingDiverged`` naming each stopped member is raised once they
     have finished.
     """
-    d, task = cfgs[0]["dpig"], cfgs[0]["task"]
-    spec, device = get_task(task), torch.device(cfgs[0]["device"])
-    agent = build_agent(cfgs, dataset)
-    runs = [MemberRun(RunContext(cfg, out, performance, extra_columns(d)), np.random.default_rng(cfg["seed"]))
-            for cfg, out in zip(cfgs, run_dirs)]
+    dpig, task = settings[0].method, settings[0].task
+    spec, device = get_task(task), torch.device(settings[0].common.device)
+    agent = build_agent(settings, dataset)
+    runs = [MemberRun(RunContext(run, out, performance, extra_columns(dpig)), np.random.default_rng(run.seed))
+            for run, out in zip(settings, run_dirs)]
     stats_sum = torch.zeros(len(runs), len(STAT_NAMES), device=device)
 
     def streams(k: int, r: MemberRun) -> RandomStreams:
@@ -119,7 +122,7 @@ def train_batch(cfgs: Sequence[dict], run_dirs: Sequence[Path], dataset: Dataset
     def log_row(k: int, r: MemberRun) -> None:
         means = (stats_sum[k] / r.stats_n).tolist() if r.stats_n else [float("nan")] * len(STAT_NAMES)
         extra = {**dict(zip(STAT_NAMES, means)), ENDED_BY: ""}
-        returns, *averaged = evaluate_policies(agent, k, r.counters["updates"], r.cfg)
+        returns, *averaged = evaluate_policies(agent, k, r.counters["updates"], r.settings)
         if averaged:  # the same episodes as the policy's
             mean = float(np.mean(averaged[0]))
             extra.update(return_mean_avg=mean, prr_avg=prr(mean, performance))
@@ -135,10 +138,10 @@ def train_batch(cfgs: Sequence[dict], run_dirs: Sequence[Path], dataset: Dataset
         if r.ctx.log.rows[-1]["interactions"] != r.counters["interactions"]:
             log_row(k, r)
         r.ctx.log.rows[-1][ENDED_BY] = r.ended_by()
-        r.ctx.save_policy(deterministic_policy_state(agent.acting_policy(k), d["policy_hidden"], d["leaky_slope"]))
+        r.ctx.save_policy(deterministic_policy_state(agent.acting_policy(k), dpig.policy_hidden, dpig.leaky_slope))
         if agent.avg_decay:
             r.ctx.save_policy(deterministic_policy_state(agent.averaged_policy(k, r.counters["updates"]),
-                                                         d["policy_hidden"], d["leaky_slope"]), AVERAGED_POLICY)
+                                                         dpig.policy_hidden, dpig.leaky_slope), AVERAGED_POLICY)
         r.ctx.finish()
 
     def leave(gone: dict[int, str]) -> None:
@@ -169,10 +172,10 @@ def train_batch(cfgs: Sequence[dict], run_dirs: Sequence[Path], dataset: Dataset
     while runs:
         for r in runs:
             if r.obs is None:
-                r.obs, _ = r.env.reset(seed=r.cfg["seed"] * 1_000_000 + TRAIN_SEED_OFFSET + r.counters["episodes"])
+                r.obs, _ = r.env.reset(seed=r.settings.seed * 1_000_000 + TRAIN_SEED_OFFSET + r.counters["episodes"])
         states, actions = agent.act(np.stack([r.obs for r in runs]))
-        if d["action_noise"] > 0:
-            noise = np.stack([r.np_rng.normal(0.0, d["action_noise"], size=spec.act_dim) for r in runs])
+        if dpig.action_noise > 0:
+            noise = np.stack([r.np_rng.normal(0.0, dpig.action_noise, size=spec.act_dim) for r in runs])
             actions = torch.clamp(actions + torch.as_tensor(noise.astype(np.float32), device=device),
                                   -spec.action_bound, spec.action_bound)
         actions_np = actions.cpu().numpy()
@@ -204,7 +207,7 @@ def train_batch(cfgs: Sequence[dict], run_dirs: Sequence[Path], dataset: Dataset
             for k, finite in enumerate(torch.isfinite(stats).tolist()):
                 if not all(finite):
                     bad[k] = runs[k].diverged(", ".join(n for n, f in zip(STAT_NAMES, finite) if not f))
-        due_ckpt = [ended[k] and r.counters["interactions"] - r.last_ckpt >= d["checkpoint_every"]
+        due_ckpt = [ended[k] and r.counters["interactions"] - r.last_ckpt >= dpig.checkpoint_every
                     for k, r in enumerate(runs)]
         due_log = [r.ctx.eval_due(r.counters["interactions"] - 1, r.counters["interactions"]) for r in runs]
         if not (bad or any(due_ckpt) or any(due_log) or any(r.done() for r in runs)):

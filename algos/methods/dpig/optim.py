@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import torch
 
+from algos.methods.dpig.settings import DpigSettings
+
 # Private torch kernels the update uses where this torch has them (chosen at import), each with a
 # public fallback that computes the same step; tests/test_dpig_algorithm.py runs the update both ways.
 FAST = {
@@ -100,10 +102,9 @@ class TFRMSprop(torch.optim.Optimizer):
 OPTIMIZERS = {"rmsprop": RMSprop, "rmsprop_tf": TFRMSprop}
 
 
-def make_optimizer(params, cfg: dict) -> torch.optim.Optimizer:
-    """The ``optimizer`` of a ``dpig`` section (configs written before the key existed used PyTorch's)."""
-    kind = OPTIMIZERS[cfg.get("optimizer", "rmsprop")]
-    return kind(params, lr=cfg["lr"], alpha=cfg["rms_decay"], eps=cfg["rms_eps"])
+def make_optimizer(params, dpig: DpigSettings) -> torch.optim.Optimizer:
+    """The ``optimizer`` of the ``dpig`` section, with its learning rate, decay and epsilon."""
+    return OPTIMIZERS[dpig.optimizer](params, lr=dpig.lr, alpha=dpig.rms_decay, eps=dpig.rms_eps)
 
 
 def optimizer_member(opt: torch.optim.Optimizer, k: int) -> dict:

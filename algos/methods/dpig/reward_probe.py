@@ -24,11 +24,12 @@ import torch
 import yaml
 from torch import nn
 
+from algos.core.settings import RunSettings
 from algos.core.tasks import get_task
 from algos.data.inputs import input_stats
 from algos.data.run_data import run_dataset
 from algos.harness.networks import DeterministicPolicy, ObsNormalizer, mlp
-from algos.harness.run import LATER_KEYS
+from algos.methods.dpig.settings import DpigSettings
 
 PROBES = ("expert's action", "policy's action", "centre of the action box", "uniform random action",
           "another expert state's action")
@@ -70,10 +71,10 @@ def _logit_stats(logit: torch.Tensor) -> tuple[float, float, float]:
 
 
 class Snapshot(NamedTuple):
-    """What the probe reads from an unfinished run: its config, the checkpoint's last log row, its
+    """What the probe reads from an unfinished run: its settings, the checkpoint's last log row, its
     policy and reward net (float32) and the learner's buffered states (n, obs_dim, normalised)."""
 
-    cfg: dict
+    settings: RunSettings[DpigSettings]
     last_row: dict
     policy: nn.Module
     reward_net: nn.Module
@@ -87,20 +88,21 @@ def load_snapshot(run_dir: Path) -> Snapshot:
     if not checkpoint.exists():
         raise FileNotFoundError(f"{checkpoint}: no checkpoint; the probe reads an unfinished run's reward net "
                                 "(a finished run keeps its policy only)")
-    cfg = yaml.safe_load((run_dir / "config.yaml").read_text())
-    if "dpig" not in cfg:
+    config = yaml.safe_load((run_dir / "config.yaml").read_text())
+    if "dpig" not in config:
         raise ValueError(f"{run_dir / 'config.yaml'}: not an Ours-family run (no dpig section); "
-                         f"algo {cfg.get('algo')!r}")
-    d, spec = cfg["dpig"], get_task(cfg["task"])
+                         f"algo {config.get('algo')!r}")
+    settings = RunSettings.from_saved(config, DpigSettings)
+    dpig, spec = settings.method, get_task(settings.task)
     state = torch.load(checkpoint, weights_only=False)
     agent = state["agent"]
-    policy = DeterministicPolicy(spec.obs_dim, spec.act_dim, d["policy_hidden"], d["leaky_slope"],
+    policy = DeterministicPolicy(spec.obs_dim, spec.act_dim, dpig.policy_hidden, dpig.leaky_slope,
                                  spec.action_low, spec.action_high)
     policy.load_state_dict(agent["policy"])
-    reward_net = mlp(spec.obs_dim + spec.act_dim, d["reward_hidden"], 1, d["leaky_slope"])
+    reward_net = mlp(spec.obs_dim + spec.act_dim, dpig.reward_hidden, 1, dpig.leaky_slope)
     reward_net.load_state_dict(agent["reward_net"])
     buffer = agent["buffer"]
-    return Snapshot(cfg, state["rows"][-1], policy.eval(), reward_net.eval(), buffer["states"][:buffer["size"]])
+    return Snapshot(settings, state["rows"][-1], policy.eval(), reward_net.eval(), buffer["states"][:buffer["size"]])
 
 
 @torch.no_grad()
@@ -109,11 +111,11 @@ def probe_run(run_dir: Path, recent: int = 20_000, seed: int = 0) -> tuple[Snaps
     its ``recent`` latest buffered states (the buffer's newest rows; it is not yet full in any preset's
     run)."""
     snap = load_snapshot(run_dir)
-    cfg, policy, reward_net = snap.cfg, snap.policy, snap.reward_net
-    spec = get_task(cfg["task"])
-    dataset = run_dataset(cfg)
+    settings, policy, reward_net = snap.settings, snap.policy, snap.reward_net
+    spec = get_task(settings.task)
+    dataset = run_dataset(settings.to_config())
     expert_states, expert_actions = dataset.states_actions()
-    normalise = ObsNormalizer(*input_stats(cfg["dpig"]["obs_norm"], dataset, {**LATER_KEYS, **cfg}["episode_constant"]))
+    normalise = ObsNormalizer(*input_stats(settings.method.obs_norm, dataset, settings.common.episode_constant))
     states = normalise(torch.as_tensor(expert_states, dtype=torch.float32))
     rows = probe_actions(reward_net, policy, states, torch.as_tensor(expert_actions, dtype=torch.float32),
                          spec.action_low, spec.action_high, seed)
@@ -124,8 +126,8 @@ def probe_run(run_dir: Path, recent: int = 20_000, seed: int = 0) -> tuple[Snaps
 
 def render(run_dir: Path, snap: Snapshot, rows: list[ProbeRow]) -> str:
     """The probe of ``run_dir`` as markdown: what was probed, then the rows as a table."""
-    row, cfg = snap.last_row, snap.cfg
-    lines = [f"Reward-net probe of `{run_dir}` ({cfg['algo']}, {cfg['task']}, ds {cfg['ds']}, seed {cfg['seed']}): "
+    row, run = snap.last_row, snap.settings
+    lines = [f"Reward-net probe of `{run_dir}` ({run.algo}, {run.task}, ds {run.ds}, seed {run.seed}): "
              f"its checkpoint at {row['interactions']:,} interactions (that row of its log: PRR {row['prr']:.3f}), "
              f"on its {len(snap.learner_states):,} buffered learner states and its expert data "
              f"(`python -m algos probe-reward {run_dir}`).", "",
