@@ -18,10 +18,14 @@ for report in REPORTS.values():
             **report_marker(report),
         log:
             f"{LOGS}/{report.rule}.log",
+        params:
+            # the command, made now: a shell string is formatted when the job runs, when the loop's
+            # `report` is the registry's last
+            command=f"python -m algos report {report.name} {command_flags(REPORTS, report.name, PRESET)}",
         conda:
             ENV
         shell:
-            f"python -m algos report {report.name} {command_flags(REPORTS, report.name, PRESET)} > {{log}} 2>&1"
+            "{params.command} > {log} 2>&1"
 
     if report.all:
         REPORT_TARGETS += getattr(rules, report.rule).output
