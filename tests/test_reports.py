@@ -297,3 +297,20 @@ def test_a_new_report_is_its_function_and_one_registry_entry(tmp_path, monkeypat
     assert "| hopper | 4 | Ours | 3 | 30,000-30,000 |" in (tmp_path / "counts.md").read_text()
     assert main(["report", "seed_counts", "--algos", "ours", "--out", str(tmp_path / "x.md")]) == 2
     assert "report seed_counts takes no --algos" in capsys.readouterr().err
+
+
+def test_the_datasets_the_runs_read_are_tabulated_by_their_recorded_hash(tmp_path, monkeypatch):
+    """paper_tables.md's table of which dataset each finished run read: one row per task, dataset file
+    and recorded demos_sha256, "not recorded" for runs from before the hash was, counted per method."""
+    from algos.analysis.reports import datasets_read
+
+    monkeypatch.chdir(tmp_path)
+    for seed in (0, 1):
+        _log_run(tmp_path, "hopper", "bc", seed, [0.6], every=0)
+    _log_run(tmp_path, "hopper", "ours", 0, [0.0, 0.9])
+    config = tmp_path / "results" / "six_tasks" / "hopper" / "ds4" / "ours" / "seed0" / "config.yaml"
+    config.write_text(yaml.safe_dump({**yaml.safe_load(config.read_text()), "demos_sha256": "ab" * 32}))
+    table = datasets_read("six_tasks")
+    assert table.to_dict("records") == [
+        {"task": "hopper", "dataset": "experts/hopper/demos.npz", "hash": "abababababab", "runs": "Ours: 1"},
+        {"task": "hopper", "dataset": "experts/hopper/demos.npz", "hash": "not recorded", "runs": "BC: 2"}]

@@ -129,7 +129,7 @@ def curve_figure(preset: str, out: Path, algos: list[str], tasks: list[str] | No
     fig.text(0.5, 1.0 + (0.25 + 0.2 * -(-len(legend) // 4)) / height, title, ha="center", va="bottom", fontsize=10)
     caption = (f"Lines: mean over the seeds (the tables give how many); bands: min to max (cut at the axis); "
                f"dashed: BC's final PRR (no interactions). Preset {cfg['name']}: its deviations from the paper "
-               f"are listed in {report_paths(preset)[0]}.")
+               f"are listed in {report_paths(preset)[0]}, and which dataset each run read in its The grid's runs.")
     finish_figure(fig, caption, out)
 
 

@@ -398,6 +398,40 @@ def run_status_markdown(preset: str) -> str:
     return "\n\n".join(part.rstrip("\n") for part in parts) + "\n"
 
 
+def datasets_read(preset: str) -> pd.DataFrame:
+    """Which expert dataset each finished run of ``preset`` read, by its config.yaml's ``demos_sha256``:
+    one row per (task, dataset file, hash) with how many runs of each method read it; ``hash`` is "not
+    recorded" for runs trained before it was recorded."""
+    from algos.core.files import dataset_file
+
+    cfg, groups = load_preset(preset), {}
+    for task in cfg["tasks"]:
+        for ds in cfg["ds"][task]:
+            for algo in cfg["algos"]:
+                for seed in cfg["seeds"]:
+                    path = run_dir(preset, task, ds, algo, seed)
+                    if (path / "log.csv").is_file():
+                        ran = yaml.safe_load((path / "config.yaml").read_text())
+                        key = (task, ran.get("demos", "deterministic"), ran.get("demos_sha256"))
+                        groups.setdefault(key, []).append(algo)
+    named = lambda task, mode: (mode if mode.startswith("minari:")  # noqa: E731
+                                else str(dataset_file(Path(cfg["experts_root"]) / task, mode)))
+    return pd.DataFrame([{"task": task, "dataset": named(task, mode),
+                          "hash": digest[:12] if digest else "not recorded",
+                          "runs": "; ".join(f"{method_label(a)}: {algos.count(a)}" for a in dict.fromkeys(algos))}
+                         for (task, mode, digest), algos in groups.items()])
+
+
+def datasets_read_markdown(preset: str) -> str:
+    """``datasets_read`` for ``paper_tables.md``, with what the hashes mean."""
+    return ("Which expert dataset the finished runs read (the sha256 each run's `config.yaml` records as "
+            "`demos_sha256`, first 12 digits; a committed dataset's own: `sha256sum experts/<task>/demos*.npz`). "
+            "A dataset sampled "
+            "on another kind of CPU is another draw of the expert's trajectories (docs/reference.md); runs "
+            "of one cell that read different draws are compared as runs of the same settings.\n\n"
+            f"{_md(datasets_read(preset))}")
+
+
 def paper_tables(preset: str, out: Path, tables: Path) -> None:
     """``paper_tables.md`` at ``out``: provenance, Tables 1 and 2, and the interactions table, from the
     folder ``tables`` of ``write_tables``' files (generated)."""
@@ -439,5 +473,6 @@ median counts it as never), `reached_*` says how many seeds did.
 {_md(ti)}
 {claims_markdown(cfg, tables, load_runs(preset))}
 ## The grid's runs
-{run_status_markdown(preset)}"""
+{run_status_markdown(preset)}
+{datasets_read_markdown(preset)}"""
     atomic_write_text(out, text)
