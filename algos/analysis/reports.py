@@ -18,7 +18,7 @@ import yaml
 from algos.analysis.claims import claims_markdown
 from algos.analysis.figures import curve_panel, finish_figure, preset_caption
 from algos.analysis.metrics import cpu_time_kind, interactions_to, mean_time_to_expert, median_ci
-from algos.analysis.runs import AVERAGED, load_runs, method_label, with_averaged
+from algos.analysis.runs import AVERAGED, finished_runs, load_runs, method_label, with_averaged
 from algos.core.config import BEYOND_PAPER, load_preset, runs_on, stopped_cells
 from algos.core.files import PARTIAL_LOG, atomic_write_text, run_dir
 from algos.core.performance import read_performance
@@ -404,16 +404,12 @@ def datasets_read(preset: str) -> pd.DataFrame:
     recorded" for runs trained before it was recorded."""
     from algos.core.files import dataset_file
 
+    from algos.core.settings import LATER_KEYS
+
     cfg, groups = load_preset(preset), {}
-    for task in cfg["tasks"]:
-        for ds in cfg["ds"][task]:
-            for algo in cfg["algos"]:
-                for seed in cfg["seeds"]:
-                    path = run_dir(preset, task, ds, algo, seed)
-                    if (path / "log.csv").is_file():
-                        ran = yaml.safe_load((path / "config.yaml").read_text())
-                        key = (task, ran.get("demos", "deterministic"), ran.get("demos_sha256"))
-                        groups.setdefault(key, []).append(algo)
+    for task, _, algo, _, path in finished_runs(preset):
+        ran = yaml.safe_load((path / "config.yaml").read_text())
+        groups.setdefault((task, ran.get("demos", LATER_KEYS["demos"]), ran.get("demos_sha256")), []).append(algo)
     named = lambda task, mode: (mode if mode.startswith("minari:")  # noqa: E731
                                 else str(dataset_file(Path(cfg["experts_root"]) / task, mode)))
     return pd.DataFrame([{"task": task, "dataset": named(task, mode),

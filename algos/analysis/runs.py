@@ -34,18 +34,22 @@ def with_averaged(runs: pd.DataFrame) -> pd.DataFrame:
             .drop(columns=["_cell", "_part"]).reset_index(drop=True))
 
 
-def load_runs(preset: str, algos: list[str] | None = None, tasks: list[str] | None = None) -> pd.DataFrame:
-    """All finished runs of ``preset`` as one frame: the log rows plus task, ds, algo, seed, run_dir."""
+def finished_runs(preset: str, algos: list[str] | None = None, tasks: list[str] | None = None):
+    """(task, ds, algo, seed, run directory) of every finished run (a ``log.csv``) of ``preset``'s grid."""
     cfg = load_preset(preset)
-    frames = []
     for task in tasks or cfg["tasks"]:
         for ds in cfg["ds"][task]:
             for algo in algos or cfg["algos"]:
                 for seed in cfg["seeds"]:
                     path = run_dir(preset, task, ds, algo, seed)
                     if (path / "log.csv").is_file():
-                        frame = pd.read_csv(path / "log.csv")
-                        frames.append(frame.assign(task=task, ds=ds, algo=algo, seed=seed, run_dir=str(path)))
+                        yield task, ds, algo, seed, path
+
+
+def load_runs(preset: str, algos: list[str] | None = None, tasks: list[str] | None = None) -> pd.DataFrame:
+    """All finished runs of ``preset`` as one frame: the log rows plus task, ds, algo, seed, run_dir."""
+    frames = [pd.read_csv(path / "log.csv").assign(task=task, ds=ds, algo=algo, seed=seed, run_dir=str(path))
+              for task, ds, algo, seed, path in finished_runs(preset, algos, tasks)]
     if not frames:
         return pd.DataFrame(columns=["interactions", "prr", "cpu_time_s", "task", "ds", "algo", "seed",
                                      "run_dir"])
