@@ -142,13 +142,18 @@ def test_run_status_lists_finished_partial_and_missing_runs(tmp_path, monkeypatc
     longer.mkdir(parents=True)
     pd.DataFrame({"interactions": [0, 40_000], "episodes": [0, 800], "prr": [0.0, 0.456]}).to_csv(
         longer / "partial_log.csv", index=False)
+    (longer / "earlier").mkdir()  # a run of it before, whose checkpoint was lost (tools/collect_long_runs.py)
+    pd.DataFrame({"interactions": [0, 60_000], "episodes": [0, 1200], "prr": [0.0, 0.61]}).to_csv(
+        longer / "earlier" / "partial_log.csv", index=False)
     status = run_status("six_tasks").set_index(["task", "method"])
     assert status.loc[("hopper", "Ours"), "older budget"] == "-"
     assert status.loc[("reacher", "Ours")].to_dict() == {
         "ds": 4, "finished": 1, "partial": "seed 1 to 10,000", "to run": "seed 2",
         "older budget": "seed 0 at 20,000 interactions",
-        "at the preset's budget, so far": "seed 0: 800 of 2,000 episodes (40,000 interactions), PRR 0.46 at its "
-                                          "last evaluation", "stopped": "-"}
+        "at the preset's budget, so far": (
+            "seed 0: 800 of 2,000 episodes (40,000 interactions), PRR 0.46 at its last evaluation, trained again "
+            "from the start after an earlier run lost its checkpoint at 1,200 of 2,000 episodes (60,000 "
+            "interactions), PRR 0.61 at its last evaluation (earlier/partial_log.csv)"), "stopped": "-"}
     assert status.loc[("reacher", "Ours\\int"), "older budget"] == "-"  # trained to the preset's budget
     assert "MGAIL" not in status.loc["reacher"].index and "MGAIL" in status.loc["hopper"].index
     assert status.loc[("humanoid", "BC (stochastic demos)"), "to run"] == "seed 0, seed 1, seed 2"

@@ -316,20 +316,27 @@ def _older_budget(preset: str, path: Path, algo: str, task: str, ds: int, seed: 
 BUDGET_NOTES = Path("results") / "notes" / "budget"  # <preset>/<task>/ds<N>/<algo>/seed<K>/partial_log.csv
 
 
+def _progress(log: Path, episodes: int) -> str:
+    last = pd.read_csv(log).iloc[-1]
+    return (f"{int(last.episodes):,} of {episodes:,} episodes ({int(last.interactions):,} interactions), "
+            f"PRR {last.prr:.2f} at its last evaluation")
+
+
 def _budget_progress(preset: str, task: str, ds: int, algo: str, seed: int) -> str:
     """How far the run at the preset's budget that will replace an older-budget run has come, from its
     evaluations committed under ``BUDGET_NOTES``: "1,292 of 2,000 episodes (580,000 interactions), PRR
-    0.55 at its last evaluation", or "not started"."""
+    0.55 at its last evaluation", or "not started"; and how far each earlier run of it whose checkpoint
+    was lost came (its evaluations under ``earlier*/``, tools/collect_long_runs.py)."""
     from algos.core.config import run_config
     from algos.core.files import preset_run_dir
 
-    log = preset_run_dir(BUDGET_NOTES / preset, task, ds, algo, seed) / PARTIAL_LOG
-    if not log.is_file():
-        return "not started"
-    last = pd.read_csv(log).iloc[-1]
+    notes = preset_run_dir(BUDGET_NOTES / preset, task, ds, algo, seed)
     episodes = run_config(preset, algo, task, ds, seed)["dpig"]["episodes"]
-    return (f"{int(last.episodes):,} of {episodes:,} episodes ({int(last.interactions):,} interactions), "
-            f"PRR {last.prr:.2f} at its last evaluation")
+    now = _progress(notes / PARTIAL_LOG, episodes) if (notes / PARTIAL_LOG).is_file() else "not started"
+    earlier = [f", trained again from the start after an earlier run lost its checkpoint at "
+               f"{_progress(log, episodes)} ({log.parent.name}/{PARTIAL_LOG})"
+               for log in sorted(notes.glob(f"earlier*/{PARTIAL_LOG}"))]
+    return now + "".join(earlier)
 
 
 def run_status(preset: str) -> pd.DataFrame:

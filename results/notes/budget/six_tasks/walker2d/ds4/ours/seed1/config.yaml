@@ -70,8 +70,6 @@ dpig:
 threads: 1
 demos_sha256: a1dd6d130647283922a633cd955d6cb420e2719100c6a1086a29e067c826a914
 batch:
-  size: 3
+  size: 1
   members:
-  - ours seed0
   - ours seed1
-  - ours seed2
