@@ -14,7 +14,9 @@ copies what the repository keeps of each run below SOURCE (``<task>/ds<N>/<algo>
 
     python tools/collect_long_runs.py /work/longruns_out/six_tasks --preset six_tasks
 
-Then render the reports again (``python -m algos report <name> --preset <preset>``) and commit.
+Then render the reports again, ``snakemake --cores 1 all`` (the preset's figures and tables) and
+``python -m algos report paper_tables --preset <preset>`` (*The grid's runs* reads the partial logs),
+``python -m algos report results`` and ``python -m algos report readme``, and commit.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ import pandas as pd
 import yaml
 
 from algos.analysis.reports import BUDGET_NOTES
-from algos.core.files import PARTIAL_LOG
+from algos.core.files import PARTIAL_LOG, preset_run_dir
 
 KEPT_FILES = ("config.yaml", "log.csv", "policy.pt", "policy_avg.pt")  # a finished run's, as committed
 TIMING_COLUMNS = ("cpu_time_s", "wall_time_s")  # differ between two processes computing the same rows
@@ -36,7 +38,8 @@ EARLIER = "earlier"  # an earlier run's partial log, beside the current run's
 
 def run_dirs(source: Path) -> list[Path]:
     """The run directories below ``source``: ``<task>/ds<N>/<algo>/seed<K>`` holding a config.yaml."""
-    return sorted(p.parent for p in source.glob("*/ds*/*/seed*/config.yaml"))
+    pattern = preset_run_dir(Path(), "*", "*", "*", "*") / "config.yaml"
+    return sorted(p.parent for p in source.glob(str(pattern)))
 
 
 def same_run(committed: pd.DataFrame, progress: pd.DataFrame) -> bool:
