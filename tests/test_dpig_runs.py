@@ -11,6 +11,7 @@ import yaml
 
 from algos.core.config import run_config
 from algos.core.errors import ConfigError, TrainingDiverged
+from algos.core.machine import cpu_kind, machines_after
 from algos.data.datasets import sample_dataset
 from algos.methods.dpig import DPIG
 from algos.run import run
@@ -139,6 +140,39 @@ def test_a_resume_on_another_dataset_is_refused(experts_root, tmp_path):
     (out / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     run_smoke(root, tmp_path, "r", extra=short)
     assert (out / "log.csv").is_file()
+
+
+def test_a_run_records_the_kinds_of_cpu_it_trained_on(experts_root, tmp_path, monkeypatch):
+    """config.yaml's machines: this CPU for a fresh run; a run resumed from its checkpoint on another
+    kind of CPU keeps the first and adds the second, one resumed from before machines were recorded
+    starts its list with "not recorded"; a run that never checkpointed starts afresh, on one CPU."""
+    import algos.harness.run as harness
+
+    out = tmp_path / "r"
+    config, other = out / "config.yaml", "Other CPU, AVX2"
+    killed_at_update(monkeypatch, 120, lambda: run_smoke(experts_root, tmp_path, "r"))  # checkpointed at 100
+    assert yaml.safe_load(config.read_text())["machines"] == [cpu_kind()]
+    with monkeypatch.context() as m:
+        m.setattr(harness, "cpu_kind", lambda: other)
+        killed_at_update(m, 20, lambda: run_smoke(experts_root, tmp_path, "r"))
+    assert yaml.safe_load(config.read_text())["machines"] == [cpu_kind(), other]
+    cfg = yaml.safe_load(config.read_text())
+    del cfg["machines"]
+    config.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    run_smoke(experts_root, tmp_path, "r")
+    assert yaml.safe_load(config.read_text())["machines"] == ["not recorded", cpu_kind()]
+    (out / "log.csv").unlink()
+    run_smoke(experts_root, tmp_path, "r")  # no checkpoint left: trained again from the start
+    assert yaml.safe_load(config.read_text())["machines"] == [cpu_kind()]
+
+
+def test_a_cpu_is_named_by_its_model_and_widest_vector_set():
+    flags = "fpu sse2 avx avx2 avx512f avx512bw"
+    assert cpu_kind(f"model name\t: AMD EPYC\nflags\t\t: {flags}\n") == "AMD EPYC, AVX-512"
+    assert cpu_kind(f"model name : Intel Xeon\nflags : {flags} avx512_bf16 amx_bf16 amx_tile\n") == "Intel Xeon, AMX"
+    assert cpu_kind("model name : AMD EPYC\nflags : sse2 avx avx2\n") == "AMD EPYC, AVX2"
+    assert machines_after(["A, AVX2"], "A, AVX2") == ["A, AVX2"]
+    assert machines_after(["A, AVX2"], "B, AMX") == ["A, AVX2", "B, AMX"]
 
 
 def test_run_config_records_the_variant(experts_root):

@@ -15,12 +15,25 @@ def test_table1_markdown_rounds_and_names_each_cells_criterion():
     frame = pd.DataFrame([{"task": "hopper", "ds": 4, "ratio": 2.0598432808946354, "paper_ratio": 4.29,
                            "cpu_s_gail": 356.54033, "cpu_s_ours": 173.091, "criterion_gail": "a",
                            "criterion_ours": "ab", "prr_gail": 1.0249, "prr_ours": 0.25400697, "n_gail": 3,
-                           "n_ours": 2, "runs": "results/x results/y"}])
+                           "n_ours": 2, "cpus_gail": "not recorded (3)", "cpus_ours": "AMD EPYC, AVX2 (2)",
+                           "runs": "results/x results/y"}])
     text = table1_markdown(frame, "laptop")
     row = next(line for line in text.splitlines() if line.startswith("| Hopper-v5"))
     assert row == ("| Hopper-v5 | 4 | 4.29 | 2.06 | a (reached PRR 1) | a and b (seeds differ) | 1.02 | 0.25 | "
-                   "356.5 | 173.1 | 3 / 2 |")
+                   "356.5 | 173.1 | 3 / 2 | not recorded (3) / AMD EPYC, AVX2 (2) |")
     assert "results/x" not in text  # the run lists stay in the CSV
+
+
+def test_the_cpus_of_a_cells_runs_are_counted_by_kind(tmp_path):
+    from algos.analysis.metrics import cpu_kinds
+
+    machines = [["AMD EPYC, AVX2"], ["AMD EPYC, AVX2"], None, ["AMD EPYC, AVX-512", "AMD EPYC, AVX2"]]
+    dirs = []
+    for i, kinds in enumerate(machines):
+        (tmp_path / str(i)).mkdir()
+        (tmp_path / str(i) / "config.yaml").write_text(yaml.safe_dump({"algo": "ours", **({"machines": kinds} if kinds else {})}))
+        dirs.append(str(tmp_path / str(i)))
+    assert cpu_kinds(dirs) == "AMD EPYC, AVX-512 then AMD EPYC, AVX2 (1); AMD EPYC, AVX2 (2); not recorded (1)"
 
 
 def test_table1_markdown_says_when_no_cell_has_runs():

@@ -26,6 +26,7 @@ import pandas as pd
 from algos.analysis.metrics import cpu_time_kind, interactions_to, mean_time_to_expert, time_to_expert
 from algos.core.config import DISPLAY_NAMES, load_preset
 from algos.core.files import PAPER_GAIL_NOTE, PAPER_GAIL_RUN, STUDY_CSV
+from algos.core.machine import NOT_RECORDED
 from algos.core.tasks import get_task
 
 REACHED = 0.9  # "PRR about 1"
@@ -184,11 +185,13 @@ def claim_c3(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
         v = _c3_verdict(row.ratio, row.criterion_gail, row.criterion_ours)
         pairs, _ = gail_budget(preset, row.task)
         kind = getattr(row, "ours_time_kind", "single runs")
+        cpus = {a: getattr(row, f"cpus_{a}", NOT_RECORDED) for a in ("gail", "ours")}  # a table1.csv from before them
         seeds = _seeds_so_far(preset, {"ours": row.n_ours, "gail": row.n_gail})
         lines.append(Finding(row.task, row.ds, v, f"{row.task} ds {row.ds} (GAIL {pairs:,} pairs per iteration; "
                                                   f"Ours' CPU time: {kind}): ratio {row.ratio:.2f} (paper "
                                                   f"{row.paper_ratio:.2f}), criteria GAIL {row.criterion_gail} / "
-                                                  f"Ours {row.criterion_ours}{seeds}: {v}"))
+                                                  f"Ours {row.criterion_ours}{seeds}; CPUs: GAIL "
+                                                  f"{cpus['gail']}, Ours {cpus['ours']}: {v}"))
     return _overall([f.verdict for f in lines]), lines
 
 

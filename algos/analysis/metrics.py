@@ -4,12 +4,16 @@ why). No torch and no plotting: the claims, tables, study and aggregates all rea
 
 from __future__ import annotations
 
+from collections import Counter
+
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import yaml
 from scipy import stats
+
+from algos.core.machine import NOT_RECORDED
 
 REPS = 2000  # bootstrap replications
 SEED = 0  # of the bootstraps' random generator
@@ -43,6 +47,15 @@ def cpu_time_kind(run_dirs: list[str]) -> str:
     if not shares:
         return "single runs"
     return f"batch shares ({shares})" if 1 not in sizes else f"mixed: single runs, batch shares ({shares})"
+
+
+def cpu_kinds(run_dirs: list[str]) -> str:
+    """The kinds of CPU the runs trained on (``machines`` in their config.yaml, "A then B" for a run
+    resumed on another), each with its number of runs: "AMD EPYC, AVX2 (2); not recorded (1)". CPU
+    times compare only between runs of one kind."""
+    counts = Counter(" then ".join(yaml.safe_load((Path(d) / "config.yaml").read_text()).get("machines")
+                                   or [NOT_RECORDED]) for d in run_dirs)
+    return "; ".join(f"{kind} ({n})" for kind, n in sorted(counts.items()))
 
 
 def interactions_to(log: pd.DataFrame, level: float) -> float:

@@ -17,7 +17,7 @@ import yaml
 
 from algos.analysis.claims import claims_markdown
 from algos.analysis.figures import curve_panel, finish_figure, preset_caption
-from algos.analysis.metrics import cpu_time_kind, interactions_to, mean_time_to_expert, median_ci
+from algos.analysis.metrics import cpu_kinds, cpu_time_kind, interactions_to, mean_time_to_expert, median_ci
 from algos.analysis.runs import AVERAGED, finished_runs, load_runs, method_label, with_averaged
 from algos.core.config import BEYOND_PAPER, load_preset, runs_on, stopped_cells
 from algos.core.files import PARTIAL_LOG, atomic_write_text, run_dir
@@ -26,7 +26,7 @@ from algos.core.tasks import get_task
 
 
 TABLE1_COLUMNS = ("task", "ds", "ratio", "ours_time_kind", "paper_ratio", "cpu_s_gail", "cpu_s_ours", "criterion_gail",
-                  "criterion_ours", "prr_gail", "prr_ours", "n_gail", "n_ours", "runs")
+                  "criterion_ours", "prr_gail", "prr_ours", "n_gail", "n_ours", "cpus_gail", "cpus_ours", "runs")
 
 
 def table1(preset: str) -> pd.DataFrame:
@@ -47,6 +47,7 @@ def table1(preset: str) -> pd.DataFrame:
                      "cpu_s_ours": cpu["ours"], "criterion_gail": crit["gail"], "criterion_ours": crit["ours"],
                      "prr_gail": level["gail"], "prr_ours": level["ours"],
                      "n_gail": len(logs["gail"]), "n_ours": len(logs["ours"]),
+                     "cpus_gail": cpu_kinds(dirs["gail"]), "cpus_ours": cpu_kinds(dirs["ours"]),
                      "runs": " ".join(dirs["gail"] + dirs["ours"])})
     return pd.DataFrame(rows, columns=TABLE1_COLUMNS)
 
@@ -65,17 +66,19 @@ def table1_markdown(frame: pd.DataFrame, preset: str) -> str:
              "Criterion a: the first evaluation with PRR >= 1; b: the evaluation with the highest PRR, for a",
              "run that never reached 1. A ratio of two criterion-b times compares times to two different",
              "PRR levels (each method's best), not times to the expert's performance: read it with the PRRs.",
+             "CPU times compare only on one kind of CPU: the last column names the runs' (`machines` in their",
+             "config.yaml; \"not recorded\" for runs from before it was recorded).",
              "",
              "| task | ds | ratio (paper) | ratio (ours) | criterion GAIL | criterion Ours | PRR GAIL | PRR Ours | "
-             "CPU s GAIL | CPU s Ours | seeds (GAIL / Ours) |",
-             "|" + "---|" * 11]
+             "CPU s GAIL | CPU s Ours | seeds (GAIL / Ours) | CPUs (GAIL / Ours) |",
+             "|" + "---|" * 12]
     for row in frame.itertuples(index=False):
         lines.append(f"| {get_task(row.task).env_id} | {row.ds} | {row.paper_ratio:.2f} | {row.ratio:.2f} | "
                      f"{CRITERIA[row.criterion_gail]} | {CRITERIA[row.criterion_ours]} | {row.prr_gail:.2f} | "
                      f"{row.prr_ours:.2f} | {row.cpu_s_gail:.1f} | {row.cpu_s_ours:.1f} | "
-                     f"{row.n_gail} / {row.n_ours} |")
+                     f"{row.n_gail} / {row.n_ours} | {row.cpus_gail} / {row.cpus_ours} |")
     if frame.empty:
-        lines.append("| (no cell has finished runs of both GAIL and Ours) |" + " |" * 10)
+        lines.append("| (no cell has finished runs of both GAIL and Ours) |" + " |" * 11)
     return "\n".join(lines) + "\n"
 
 
@@ -462,7 +465,9 @@ PRR at the evaluations used. Where a cell used criterion b, its ratio compares t
 different PRR levels (each method's own best), so it is not the paper's "time to the expert's
 performance"; read it together with `prr_gail` and `prr_ours`. `ours_time_kind` says whether Ours'
 CPU times are single runs' own or the shares of runs trained as a batch (the batch's CPU time divided
-by its K runs), which is less than one run alone costs: the paper compared single runs.
+by its K runs), which is less than one run alone costs: the paper compared single runs. `cpus_*` name
+the kinds of CPU the runs trained on, with their numbers of runs (their `config.yaml`'s `machines`;
+"not recorded" for runs from before it was recorded): CPU times compare only on one kind.
 
 {_md(t1)}
 ## Final PRR of each method

@@ -69,6 +69,8 @@ class RunSettings(Generic[S]):
     threads: int  # torch threads of the training process
     demos_sha256: str | None = None  # the dataset's sha256, recorded once the run directory is prepared
     batch: BatchRecord | None = None  # the batch it trained in (a batched method's run)
+    # the kinds of CPU it trained on, in order (algos.core.machine.cpu_kind); None: not recorded
+    machines: tuple[str, ...] | None = None
 
     @property
     def section(self) -> str:

@@ -3,11 +3,11 @@ natively (emulated, bfloat16 would be slower than float32)."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import torch
 import torch.nn.functional as F
 from torch import nn
+
+from algos.core.machine import read_cpuinfo
 
 
 BF16_FLAGS = {"x86_64": ("avx512_bf16", "amx_bf16"), "aarch64": ("bf16",)}  # /proc/cpuinfo flags
@@ -24,11 +24,7 @@ def bfloat16_missing(device: str, cpuinfo: str | None = None) -> str | None:
     import platform
 
     machine = platform.machine()
-    if cpuinfo is None:
-        try:
-            cpuinfo = Path("/proc/cpuinfo").read_text()
-        except OSError:
-            cpuinfo = ""
+    cpuinfo = read_cpuinfo() if cpuinfo is None else cpuinfo
     flags = set(cpuinfo.replace(":", " ").split())
     wanted = BF16_FLAGS.get(machine, BF16_FLAGS["x86_64"])
     if flags & set(wanted):

@@ -27,6 +27,7 @@ import yaml
 from algos.core.config import run_config
 from algos.core.errors import ConfigError, TrainingDiverged
 from algos.core.files import atomic_write_text, run_dir
+from algos.core.machine import NOT_RECORDED, cpu_kind, machines_after
 from algos.core.performance import prr, read_performance
 from algos.core.registry import METHODS
 from algos.core.settings import LATER_KEYS, RunSettings
@@ -36,8 +37,9 @@ from algos.data.run_data import run_dataset, run_dataset_sha256
 from algos.harness.precision import bfloat16_missing
 
 # may differ between a run and its resumption: the dataset's hash is checked on its own (configs written
-# before it was recorded have none), and the preset's deviations are words about the settings, not settings
-NOT_COMPARED = ("threads", "batch", "demos_sha256", "deviations")
+# before it was recorded have none), the preset's deviations are words about the settings, not settings,
+# and a run may resume on another kind of CPU (its machines list them)
+NOT_COMPARED = ("threads", "batch", "demos_sha256", "deviations", "machines")
 # A finished member's log.csv, copied when another member of its batch diverged: Snakemake deletes a
 # failed job's outputs, and the rerun restores the copy instead of training the member again.
 KEPT_LOG = "log.kept.csv"
@@ -51,7 +53,8 @@ class Batch(NamedTuple):
     performance: dict | None  # the task's experts/<task>/performance.json; None when nothing is to train
 
 
-def _check_same_config(path: Path, cfg: dict) -> None:
+def _check_same_config(path: Path, cfg: dict) -> dict:
+    """The resumed run's saved config, refused where its settings or dataset are not ``cfg``'s."""
     old = {**LATER_KEYS, **yaml.safe_load(path.read_text())}
     if old.get("demos_sha256", cfg["demos_sha256"]) != cfg["demos_sha256"]:
         raise ConfigError(f"{path}: the run started on another dataset (demos_sha256 {old['demos_sha256']}) than "
@@ -60,10 +63,11 @@ def _check_same_config(path: Path, cfg: dict) -> None:
                           f"back, or remove the run directory to start it again")
     changed = sorted(k for k in set(old) | set(cfg) if k not in NOT_COMPARED and old.get(k) != cfg.get(k))
     if changed == ["episode_constant"] and not (coordinate_kinds(run_dataset(cfg)) == "per_episode").any():
-        return  # the rule for per-episode coordinates changes no input of a dataset without them
+        return old  # the rule for per-episode coordinates changes no input of a dataset without them
     if changed:
         raise ConfigError(f"{path} was written with other settings (differing keys: {changed}); "
                           f"remove the run directory to start it again")
+    return old
 
 
 def _flat(tree: dict, prefix: str = "") -> dict:
@@ -139,7 +143,7 @@ def prepare_batch(members: list[tuple[str, int]], task: str, ds: int, preset: st
     if len(cfgs) > 1:
         check_batchable(cfgs)
     dirs = [Path(out or run_dir(preset, task, ds, algo, seed)) for out, (algo, seed) in zip(outs, members)]
-    todo, digest, performance = [], None, None
+    todo, digest, performance, cpu = [], None, None, cpu_kind()
     for cfg, out in zip(cfgs, dirs):
         if (out / KEPT_LOG).is_file() and (out / "policy.pt").is_file() and not (out / "log.csv").exists():
             shutil.copyfile(out / KEPT_LOG, out / "log.csv")
@@ -157,8 +161,9 @@ def prepare_batch(members: list[tuple[str, int]], task: str, ds: int, preset: st
             performance = read_performance(Path(cfg["experts_root"]) / task)
             digest = run_dataset_sha256(cfg)
         cfg["demos_sha256"] = digest  # the dataset's bytes, so that a resume refuses another one
-        if (out / "config.yaml").exists():
-            _check_same_config(out / "config.yaml", cfg)
+        saved = _check_same_config(out / "config.yaml", cfg) if (out / "config.yaml").exists() else {}
+        resumed = (out / "checkpoint.pt").exists()  # (a run stopped before its first checkpoint starts afresh)
+        cfg["machines"] = machines_after(saved.get("machines", [NOT_RECORDED]) if resumed else None, cpu)
         todo.append((cfg, out))
     if not todo:
         _drop_kept_logs(dirs)
