@@ -15,6 +15,7 @@ from algos.core.errors import DatasetError
 # An unfinished run's evaluations so far, copied from its progress.csv when the work on it stops and
 # committed; reports show such runs as partial. The run's log.csv supersedes it when it finishes.
 PARTIAL_LOG = "partial_log.csv"
+CHECKPOINT = "checkpoint.pt"  # what an unfinished run resumes from (never committed)
 POLICY_MODES = ("deterministic", "stochastic")  # the expert datasets a task has (common.demos)
 ROOT = Path(__file__).resolve().parents[2]  # the repository: config/ lives here
 

@@ -24,7 +24,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from algos.core.files import PARTIAL_LOG, atomic_write_text, save_checkpoint
+from algos.core.files import CHECKPOINT, PARTIAL_LOG, atomic_write_text, save_checkpoint
 from algos.core.performance import prr
 from algos.core.settings import RunSettings
 from algos.data.experts import rollout_returns
@@ -122,7 +122,7 @@ class RunContext:
 
     @property
     def checkpoint_path(self) -> Path:
-        return self.run_dir / "checkpoint.pt"
+        return self.run_dir / CHECKPOINT
 
     def restore(self) -> dict | None:
         """The method's state from ``checkpoint.pt``, the log rows and clock put back; None if the run

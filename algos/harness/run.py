@@ -26,7 +26,7 @@ import yaml
 
 from algos.core.config import run_config
 from algos.core.errors import ConfigError, TrainingDiverged
-from algos.core.files import atomic_write_text, run_dir
+from algos.core.files import CHECKPOINT, atomic_write_text, run_dir
 from algos.core.machine import NOT_RECORDED, cpu_kind, machines_after
 from algos.core.performance import prr, read_performance
 from algos.core.registry import METHODS
@@ -162,7 +162,7 @@ def prepare_batch(members: list[tuple[str, int]], task: str, ds: int, preset: st
             digest = run_dataset_sha256(cfg)
         cfg["demos_sha256"] = digest  # the dataset's bytes, so that a resume refuses another one
         saved = _check_same_config(out / "config.yaml", cfg) if (out / "config.yaml").exists() else {}
-        resumed = (out / "checkpoint.pt").exists()  # (a run stopped before its first checkpoint starts afresh)
+        resumed = (out / CHECKPOINT).exists()  # (a run stopped before its first checkpoint starts afresh)
         cfg["machines"] = machines_after(saved.get("machines", [NOT_RECORDED]) if resumed else None, cpu)
         todo.append((cfg, out))
     if not todo:

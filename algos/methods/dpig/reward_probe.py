@@ -24,6 +24,7 @@ import torch
 import yaml
 from torch import nn
 
+from algos.core.files import CHECKPOINT
 from algos.core.settings import RunSettings
 from algos.core.tasks import get_task
 from algos.data.inputs import input_stats
@@ -84,7 +85,7 @@ class Snapshot(NamedTuple):
 def load_snapshot(run_dir: Path) -> Snapshot:
     """The ``Snapshot`` of an unfinished Ours-family run (``config.yaml`` and ``checkpoint.pt``)."""
     run_dir = Path(run_dir)
-    checkpoint = run_dir / "checkpoint.pt"
+    checkpoint = run_dir / CHECKPOINT
     if not checkpoint.exists():
         raise FileNotFoundError(f"{checkpoint}: no checkpoint; the probe reads an unfinished run's reward net "
                                 "(a finished run keeps its policy only)")
