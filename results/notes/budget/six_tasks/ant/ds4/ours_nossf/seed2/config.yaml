@@ -1,8 +1,8 @@
-algo: ours
-task: walker2d
-env_id: Walker2d-v5
+algo: ours_nossf
+task: ant
+env_id: Ant-v5
 ds: 4
-seed: 1
+seed: 2
 preset: six_tasks
 experts_root: experts
 deviations:
@@ -68,8 +68,15 @@ dpig:
   checkpoint_every: 10000
   policy_avg_decay: 0.9999
 threads: 1
-demos_sha256: a1dd6d130647283922a633cd955d6cb420e2719100c6a1086a29e067c826a914
+demos_sha256: fdbd96f103988034b2b1260b4a3f4971bf2e3f703a3465cf4e3638d13af87741
+machines:
+- AMD EPYC, AVX2
 batch:
-  size: 1
+  size: 6
   members:
+  - ours seed0
   - ours seed1
+  - ours seed2
+  - ours_nossf seed0
+  - ours_nossf seed1
+  - ours_nossf seed2
