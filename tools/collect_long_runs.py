@@ -30,9 +30,9 @@ import yaml
 
 from algos.analysis.reports import BUDGET_NOTES
 from algos.core.files import PARTIAL_LOG, preset_run_dir
+from algos.harness.context import TIMING_COLUMNS  # differ between two processes computing the same rows
 
 KEPT_FILES = ("config.yaml", "log.csv", "policy.pt", "policy_avg.pt")  # a finished run's, as committed
-TIMING_COLUMNS = ("cpu_time_s", "wall_time_s")  # differ between two processes computing the same rows
 EARLIER = "earlier"  # an earlier run's partial log, beside the current run's
 
 
