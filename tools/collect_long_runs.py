@@ -44,10 +44,9 @@ def run_dirs(source: Path) -> list[Path]:
 
 def same_run(committed: pd.DataFrame, progress: pd.DataFrame) -> bool:
     """Whether two logs are one run's: their rows agree, timing aside, wherever both have them."""
-    n = min(len(committed), len(progress))
-    keep = [c for c in committed.columns if c not in TIMING_COLUMNS]
     if list(committed.columns) != list(progress.columns):
         return False
+    n, keep = min(len(committed), len(progress)), [c for c in committed.columns if c not in TIMING_COLUMNS]
     return committed[keep].iloc[:n].reset_index(drop=True).equals(progress[keep].iloc[:n].reset_index(drop=True))
 
 
