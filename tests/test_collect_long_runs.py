@@ -86,3 +86,11 @@ def test_a_run_of_another_preset_is_refused_by_its_config_file(tmp_path):
     _run(tmp_path / "out", {"progress.csv": _log(2)}, preset="laptop")
     with pytest.raises(ValueError, match=r"config.yaml: preset 'laptop', expected 'six_tasks'"):
         collect_long_runs.collect(tmp_path / "out", "six_tasks", tmp_path / "repo")
+
+
+def test_a_source_that_is_not_a_folder_of_runs_is_refused_by_name(tmp_path, monkeypatch, capsys):
+    for source, said in ((tmp_path / "missing", "not a folder"), (tmp_path, "no <task>/ds<N>/<algo>/seed<K>/config.yaml")):
+        monkeypatch.setattr("sys.argv", ["collect_long_runs.py", str(source), "--preset", "six_tasks"])
+        with pytest.raises(SystemExit):
+            collect_long_runs.main()
+        assert f"source {source}: {said}" in capsys.readouterr().err
