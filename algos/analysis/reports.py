@@ -325,6 +325,43 @@ def _progress(log: Path, episodes: int) -> str:
             f"PRR {last.prr:.2f} at its last evaluation")
 
 
+RATE_WINDOW = 50_000  # interactions over which a run's recent rates are read for what it has left
+
+
+def _left(log: Path, episodes: int, cap: int) -> tuple[float, float]:
+    """Interactions and CPU seconds a run whose evaluations are ``log`` still needs to complete
+    ``episodes`` (or reach its interaction cap ``cap``), at its rates (interactions per episode, CPU
+    seconds per interaction) since its last evaluation at least ``RATE_WINDOW`` interactions back."""
+    frame = pd.read_csv(log)
+    last = frame.iloc[-1]
+    before = frame[frame.interactions <= last.interactions - RATE_WINDOW]
+    first = before.iloc[-1] if len(before) else frame.iloc[0]
+    steps, ended = last.interactions - first.interactions, last.episodes - first.episodes
+    to_cap = max(cap - last.interactions, 0.0)
+    left = to_cap if ended <= 0 else min(max(episodes - last.episodes, 0.0) * steps / ended, to_cap)
+    return left, left * (last.cpu_time_s - first.cpu_time_s) / steps if steps else 0.0
+
+
+def _budget_left(preset: str, task: str, ds: int, algo: str, seeds: list[int]) -> str:
+    """What the runs at the preset's budget of ``seeds`` have left, summed: "about 1,340,000
+    interactions, 3.7 CPU hours", each run's from its evaluations under ``BUDGET_NOTES`` (``_left``),
+    or, for one not started, from the older-budget run it will replace (all its budget still to train)."""
+    from algos.core.config import run_config
+    from algos.core.files import preset_run_dir
+
+    interactions = cpu_s = 0.0
+    for seed in seeds:
+        dpig = run_config(preset, algo, task, ds, seed)["dpig"]
+        partial = preset_run_dir(BUDGET_NOTES / preset, task, ds, algo, seed) / PARTIAL_LOG
+        older = run_dir(preset, task, ds, algo, seed) / "log.csv"
+        left, cpu = _left(partial if partial.is_file() else older, dpig["episodes"], dpig["max_interactions"])
+        if not partial.is_file():
+            done = pd.read_csv(older).iloc[-1]
+            left, cpu = left + done.interactions, cpu + done.cpu_time_s
+        interactions, cpu_s = interactions + left, cpu_s + cpu
+    return f"about {round(interactions, -4):,.0f} interactions, {cpu_s / 3600:.1f} CPU hours"
+
+
 def _budget_progress(preset: str, task: str, ds: int, algo: str, seed: int) -> str:
     """How far the run at the preset's budget that will replace an older-budget run has come, from its
     evaluations committed under ``BUDGET_NOTES``: "1,292 of 2,000 episodes (580,000 interactions), PRR
@@ -347,6 +384,7 @@ def run_status(preset: str) -> pd.DataFrame:
     are: finished (``log.csv``), partial (``partial_log.csv``: an unfinished run's evaluations, with
     the interactions it reached) and still to run; ``older budget``: finished runs trained to a
     shorter budget than the preset's now (they stand in for the cell until they are trained again);
+    ``left``: what the runs at the preset's budget that replace them have still to train (``_budget_left``);
     ``stopped``: why the preset stopped the cell's runs before their budget (``-`` for the others)."""
     cfg = load_preset(preset)
     stopped, rows = stopped_cells(cfg), []
@@ -355,7 +393,7 @@ def run_status(preset: str) -> pd.DataFrame:
             for algo in cfg["algos"]:
                 if not runs_on(algo, task):
                     continue
-                done, partial, missing, older, longer = [], [], [], [], []
+                done, partial, missing, older, longer, replaced = [], [], [], [], [], []
                 for seed in cfg["seeds"]:
                     path = run_dir(preset, task, ds, algo, seed)
                     if (path / "log.csv").is_file():
@@ -364,6 +402,7 @@ def run_status(preset: str) -> pd.DataFrame:
                         if budget:
                             older.append(f"seed {seed} at {budget}")
                             longer.append(f"seed {seed}: {_budget_progress(preset, task, ds, algo, seed)}")
+                            replaced.append(seed)
                     elif (path / PARTIAL_LOG).is_file():
                         reached = int(pd.read_csv(path / PARTIAL_LOG).interactions.max())
                         partial.append(f"seed {seed} to {reached:,}")
@@ -374,6 +413,7 @@ def run_status(preset: str) -> pd.DataFrame:
                              "to run": ", ".join(f"seed {s}" for s in missing) or "-",
                              "older budget": "; ".join(older) or "-",
                              "at the preset's budget, so far": "; ".join(longer) or "-",
+                             "left": _budget_left(preset, task, ds, algo, replaced) if replaced else "-",
                              "stopped": stopped.get((task, ds, algo), "-")})
     return pd.DataFrame(rows)
 
@@ -389,19 +429,23 @@ def run_status_markdown(preset: str) -> str:
         return f"Every run of the grid is finished ({int(status.finished.sum())} runs).\n"
     parts = [f"{int(status.finished.sum())} runs are finished; the tables and claims above use those only."]
     if not older.empty:
-        table = _md(older[["task", "ds", "method", "older budget", "at the preset's budget, so far"]]
+        table = _md(older[["task", "ds", "method", "older budget", "at the preset's budget, so far", "left"]]
                     .reset_index(drop=True))
         parts.append("Finished at an older, shorter budget than the preset's now (they stand in for their cells, "
                      "and the claims judge them by the episodes they completed, until the runs at the preset's "
                      f"budget replace them; those runs' evaluations so far are under `{BUDGET_NOTES}/{preset}/`, "
-                     "and each is trained on from its checkpoint, or from the start where none is kept):"
+                     "and each is trained on from its checkpoint, or from the start where none is kept; *left* is "
+                     "what they have still to train, at each run's rates over its last "
+                     f"{RATE_WINDOW:,} interactions (interactions per episode, CPU seconds per interaction, on "
+                     "the CPUs its config.yaml's `machines` names), a run not started at those of the "
+                     "older-budget run it replaces, all of whose interactions it has still to train):"
                      f"\n\n{table}")
     if not todo.empty:
-        columns = ["stopped", "older budget", "at the preset's budget, so far"]
+        columns = ["stopped", "older budget", "at the preset's budget, so far", "left"]
         parts.append("Still to finish (partial: an unfinished run's evaluations so far, committed as "
                      f"`partial_log.csv`):\n\n{_md(todo.drop(columns=columns).reset_index(drop=True))}")
     if not stopped.empty:
-        table = _md(stopped.drop(columns=["to run", "older budget", "at the preset's budget, so far"]).rename(columns={"stopped": "why"})
+        table = _md(stopped.drop(columns=["to run", "older budget", "at the preset's budget, so far", "left"]).rename(columns={"stopped": "why"})
                     .reset_index(drop=True))
         parts.append("Stopped before their budget (the workflow does not train them; their evaluations so far "
                      f"are committed as `partial_log.csv`):\n\n{table}")

@@ -69,6 +69,9 @@ dpig:
   policy_avg_decay: 0.9999
 threads: 1
 demos_sha256: be24796f5ed366eb8d4dda7372d4ac6607296b927d8f78f93a1f724c2adb1c2a
+machines:
+- not recorded
+- AMD EPYC, AVX2
 batch:
   size: 3
   members:
