@@ -69,9 +69,13 @@ def test_the_same_runs_partial_log_is_replaced_when_behind_and_kept_when_ahead(t
 
 
 def test_a_finished_run_replaces_the_cells_older_run_and_its_partial_logs(tmp_path):
+    """Its own evaluations so far go; an earlier run's, whose checkpoint was lost, stay on record."""
     source, repo = tmp_path / "out", tmp_path / "repo"
     older, notes = repo / "results/six_tasks" / CELL, repo / "results/notes/budget/six_tasks" / CELL
     (notes / "earlier").mkdir(parents=True)
+    _log(8, prr_shift=0.01).to_csv(notes / "earlier/partial_log.csv", index=False)
+    _log(4).to_csv(notes / "partial_log.csv", index=False)
+    (notes / "config.yaml").write_text("algo: ours\n")
     older.mkdir(parents=True)
     (older / "stale.txt").write_text("x")
     _run(source, {"log.csv": _log(5), "policy.pt": "p", "policy_avg.pt": "a", "checkpoint.pt": "c"})
@@ -79,7 +83,13 @@ def test_a_finished_run_replaces_the_cells_older_run_and_its_partial_logs(tmp_pa
     collect_long_runs.collect(source, "six_tasks", repo)
 
     assert sorted(p.name for p in older.iterdir()) == ["config.yaml", "log.csv", "policy.pt", "policy_avg.pt"]
-    assert not notes.exists()
+    assert sorted(str(p.relative_to(notes)) for p in notes.rglob("*")) == ["earlier", "earlier/partial_log.csv"]
+
+    (notes / "earlier/partial_log.csv").unlink()
+    (notes / "earlier").rmdir()
+    _log(4).to_csv(notes / "partial_log.csv", index=False)
+    collect_long_runs.collect(source, "six_tasks", repo)
+    assert not notes.exists()  # nothing else was there
 
 
 def test_a_run_of_another_preset_is_refused_by_its_config_file(tmp_path):

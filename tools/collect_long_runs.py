@@ -5,7 +5,8 @@ copies what the repository keeps of each run below SOURCE (``<task>/ds<N>/<algo>
 
 - a finished run (``log.csv``): its ``config.yaml``, ``log.csv`` and policies into
   ``results/<preset>/...``, replacing the cell's older run there, and its evaluations under
-  ``results/notes/budget/<preset>/...`` are removed (its log supersedes them);
+  ``results/notes/budget/<preset>/...`` are removed (its log supersedes them), while those of earlier
+  runs of it whose checkpoints were lost (``earlier*/``, below) stay there;
 - an unfinished run (``progress.csv``): its ``config.yaml`` and evaluations so far, as
   ``partial_log.csv``, under ``results/notes/budget/<preset>/...``. A committed partial log that is not
   this run's (its rows differ from this run's at the same interactions: an earlier run of the same
@@ -70,8 +71,10 @@ def collect_finished(run: Path, results: Path, notes: Path) -> str:
     for name in KEPT_FILES:
         if (run / name).exists():
             shutil.copy2(run / name, results / name)
-    if notes.exists():
-        shutil.rmtree(notes)
+    for name in (PARTIAL_LOG, "config.yaml"):  # an earlier run's (``earlier*/``) stays on record
+        (notes / name).unlink(missing_ok=True)
+    if notes.is_dir() and not any(notes.iterdir()):
+        notes.rmdir()
     return f"finished -> {results}"
 
 
