@@ -153,8 +153,8 @@ def test_run_status_lists_finished_partial_and_missing_runs(tmp_path, monkeypatc
     # the run at the preset's budget that will replace reacher's seed 0, its evaluations so far
     longer = tmp_path / "results" / "notes" / "budget" / "six_tasks" / "reacher" / "ds4" / "ours" / "seed0"
     longer.mkdir(parents=True)
-    pd.DataFrame({"interactions": [0, 40_000], "episodes": [0, 800], "prr": [0.0, 0.456],
-                  "cpu_time_s": [0.0, 7200.0]}).to_csv(longer / "partial_log.csv", index=False)
+    pd.DataFrame({"interactions": [0, 40_000, 80_000], "episodes": [0, 800, 1600], "prr": [0.0, 0.3, 0.456],
+                  "cpu_time_s": [0.0, 7200.0, 14_400.0]}).to_csv(longer / "partial_log.csv", index=False)
     # an older-budget run whose replacement has not started: 600 of 2,000 episodes at its 300,000
     # interactions, 500 interactions per episode over its last 100,000
     _log_run(tmp_path, "walker2d", "ours", 0, [0.0, 0.1, 0.2, 0.3], every=100_000, episode_length=500,
@@ -168,12 +168,13 @@ def test_run_status_lists_finished_partial_and_missing_runs(tmp_path, monkeypatc
         "ds": 4, "finished": 1, "partial": "seed 1 to 10,000", "to run": "seed 2",
         "older budget": "seed 0 at 20,000 interactions",
         "at the preset's budget, so far": (
-            "seed 0: 800 of 2,000 episodes (40,000 interactions), PRR 0.46 at its last evaluation, trained again "
+            "seed 0: 1,600 of 2,000 episodes (80,000 interactions), PRR 0.46 at its last evaluation, trained again "
             "from the start after an earlier run lost its checkpoint at 1,200 of 2,000 episodes (60,000 "
             "interactions), PRR 0.61 at its last evaluation (earlier/partial_log.csv)"),
-        # 1,200 episodes left at 50 interactions and 0.18 CPU s per interaction
-        "left": "about 60,000 interactions, 3.0 CPU hours", "stopped": "-"}
-    # 1,400 episodes left at 500 interactions each, after the older run's 300,000 (capped at 2,000,000)
+        # 400 episodes left at 50 interactions and 0.18 CPU s per interaction
+        "left": "about 20,000 interactions, 1.0 CPU hours", "stopped": "-"}
+    # from the older run, its replacement not 50,000 interactions in: 1,400 episodes left at 500
+    # interactions each, after the older run's 300,000 (capped at 2,000,000)
     assert status.loc[("walker2d", "Ours"), "left"] == "about 1,000,000 interactions, 0.0 CPU hours"
     assert status.loc[("reacher", "Ours\\int"), "left"] == "-"
     assert status.loc[("reacher", "Ours\\int"), "older budget"] == "-"  # trained to the preset's budget
@@ -184,7 +185,7 @@ def test_run_status_lists_finished_partial_and_missing_runs(tmp_path, monkeypatc
     text = run_status_markdown("six_tasks")
     assert text.startswith("4 runs are finished")
     older, text = text.split("Still to finish")
-    assert "| reacher | 4 | Ours | seed 0 at 20,000 interactions | seed 0: 800 of 2,000" in older
+    assert "| reacher | 4 | Ours | seed 0 at 20,000 interactions | seed 0: 1,600 of 2,000" in older
     assert "seed 0: not started | about 1,000,000 interactions, 0.0 CPU hours |" in older
     assert "Ours\\int" not in older
     todo, stopped = text.split("Stopped before their budget")

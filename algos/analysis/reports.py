@@ -345,7 +345,8 @@ def _left(log: Path, episodes: int, cap: int) -> tuple[float, float]:
 def _budget_left(preset: str, task: str, ds: int, algo: str, seeds: list[int]) -> str:
     """What the runs at the preset's budget of ``seeds`` have left, summed: "about 1,340,000
     interactions, 3.7 CPU hours", each run's from its evaluations under ``BUDGET_NOTES`` (``_left``),
-    or, for one not started, from the older-budget run it will replace (all its budget still to train)."""
+    or, for one not yet ``RATE_WINDOW`` interactions in, from the older-budget run it will replace (all
+    its budget still to train)."""
     from algos.core.config import run_config
     from algos.core.files import preset_run_dir
 
@@ -354,8 +355,9 @@ def _budget_left(preset: str, task: str, ds: int, algo: str, seeds: list[int]) -
         dpig = run_config(preset, algo, task, ds, seed)["dpig"]
         partial = preset_run_dir(BUDGET_NOTES / preset, task, ds, algo, seed) / PARTIAL_LOG
         older = run_dir(preset, task, ds, algo, seed) / "log.csv"
-        left, cpu = _left(partial if partial.is_file() else older, dpig["episodes"], dpig["max_interactions"])
-        if not partial.is_file():
+        started = partial.is_file() and pd.read_csv(partial).interactions.iloc[-1] >= RATE_WINDOW
+        left, cpu = _left(partial if started else older, dpig["episodes"], dpig["max_interactions"])
+        if not started:
             done = pd.read_csv(older).iloc[-1]
             left, cpu = left + done.interactions, cpu + done.cpu_time_s
         interactions, cpu_s = interactions + left, cpu_s + cpu
@@ -437,7 +439,8 @@ def run_status_markdown(preset: str) -> str:
                      "and each is trained on from its checkpoint, or from the start where none is kept; *left* is "
                      "what they have still to train, at each run's rates over its last "
                      f"{RATE_WINDOW:,} interactions (interactions per episode, CPU seconds per interaction, on "
-                     "the CPUs its config.yaml's `machines` names), a run not started at those of the "
+                     "the CPUs its config.yaml's `machines` names), a run not started (or less than "
+                     f"{RATE_WINDOW:,} interactions in) at those of the "
                      "older-budget run it replaces, all of whose interactions it has still to train):"
                      f"\n\n{table}")
     if not todo.empty:

@@ -1,8 +1,8 @@
 algo: ours
-task: hopper
-env_id: Hopper-v5
-ds: 4
-seed: 2
+task: humanoid
+env_id: Humanoid-v5
+ds: 80
+seed: 1
 preset: six_tasks
 experts_root: experts
 deviations:
@@ -63,18 +63,19 @@ dpig:
   action_noise: 0.0
   obs_norm: expert
   reward_grad_penalty: 0.0
-  episodes: 2000
+  episodes: 10000
   max_interactions: 2000000
   checkpoint_every: 10000
   policy_avg_decay: 0.9999
 threads: 1
-demos_sha256: be24796f5ed366eb8d4dda7372d4ac6607296b927d8f78f93a1f724c2adb1c2a
+demos_sha256: 902f9fd1819c7a55a44226f5be6ac81da4cb2fe9385e9acbb826eece9c48797e
 machines:
-- not recorded
 - AMD EPYC, AVX2
 batch:
-  size: 3
+  size: 5
   members:
   - ours seed0
   - ours seed1
   - ours seed2
+  - ours_nossf seed0
+  - ours_nossf seed1
