@@ -159,6 +159,13 @@ def test_run_status_lists_finished_partial_and_missing_runs(tmp_path, monkeypatc
     # interactions, 500 interactions per episode over its last 100,000
     _log_run(tmp_path, "walker2d", "ours", 0, [0.0, 0.1, 0.2, 0.3], every=100_000, episode_length=500,
              overrides=["dpig.max_interactions=300000"])
+    # the same, on Ant, whose replacement is only 5,000 interactions in: too few to read a rate from
+    _log_run(tmp_path, "ant", "ours", 0, [0.0, 0.1, 0.2, 0.3], every=100_000, episode_length=500,
+             overrides=["dpig.max_interactions=300000"])
+    started = tmp_path / "results" / "notes" / "budget" / "six_tasks" / "ant" / "ds4" / "ours" / "seed0"
+    started.mkdir(parents=True)
+    pd.DataFrame({"interactions": [0, 5000], "episodes": [0, 500], "prr": [0.0, 0.0],
+                  "cpu_time_s": [0.0, 99.0]}).to_csv(started / "partial_log.csv", index=False)
     (longer / "earlier").mkdir()  # a run of it before, whose checkpoint was lost (tools/collect_long_runs.py)
     pd.DataFrame({"interactions": [0, 60_000], "episodes": [0, 1200], "prr": [0.0, 0.61]}).to_csv(
         longer / "earlier" / "partial_log.csv", index=False)
@@ -176,6 +183,7 @@ def test_run_status_lists_finished_partial_and_missing_runs(tmp_path, monkeypatc
     # from the older run, its replacement not 50,000 interactions in: 1,400 episodes left at 500
     # interactions each, after the older run's 300,000 (capped at 2,000,000)
     assert status.loc[("walker2d", "Ours"), "left"] == "about 1,000,000 interactions, 0.0 CPU hours"
+    assert status.loc[("ant", "Ours"), "left"] == "about 1,000,000 interactions, 0.0 CPU hours"
     assert status.loc[("reacher", "Ours\\int"), "left"] == "-"
     assert status.loc[("reacher", "Ours\\int"), "older budget"] == "-"  # trained to the preset's budget
     assert "MGAIL" not in status.loc["reacher"].index and "MGAIL" in status.loc["hopper"].index
@@ -183,7 +191,7 @@ def test_run_status_lists_finished_partial_and_missing_runs(tmp_path, monkeypatc
     why = stopped_cells(load_preset("six_tasks"))[("humanoid", 80, "dac")]
     assert status.loc[("humanoid", "DAC (beyond the paper)"), "stopped"] == why
     text = run_status_markdown("six_tasks")
-    assert text.startswith("4 runs are finished")
+    assert text.startswith("5 runs are finished")
     older, text = text.split("Still to finish")
     assert "| reacher | 4 | Ours | seed 0 at 20,000 interactions | seed 0: 1,600 of 2,000" in older
     assert "seed 0: not started | about 1,000,000 interactions, 0.0 CPU hours |" in older

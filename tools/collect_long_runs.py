@@ -35,6 +35,7 @@ from algos.harness.context import TIMING_COLUMNS  # differ between two processes
 
 KEPT_FILES = ("config.yaml", "log.csv", "policy.pt", "policy_avg.pt")  # a finished run's, as committed
 EARLIER = "earlier"  # an earlier run's partial log, beside the current run's
+NOTE_FILES = (PARTIAL_LOG, "config.yaml")  # an unfinished run's, under results/notes/budget/
 
 
 def run_dirs(source: Path) -> list[Path]:
@@ -58,7 +59,7 @@ def _move_earlier(notes: Path) -> Path:
         n += 1
         target = notes / f"{EARLIER}_{n}"
     target.mkdir()
-    for name in (PARTIAL_LOG, "config.yaml"):
+    for name in NOTE_FILES:
         if (notes / name).exists():
             shutil.move(notes / name, target / name)
     return target
@@ -71,7 +72,7 @@ def collect_finished(run: Path, results: Path, notes: Path) -> str:
     for name in KEPT_FILES:
         if (run / name).exists():
             shutil.copy2(run / name, results / name)
-    for name in (PARTIAL_LOG, "config.yaml"):  # an earlier run's (``earlier*/``) stays on record
+    for name in NOTE_FILES:  # an earlier run's (``earlier*/``) stays on record
         (notes / name).unlink(missing_ok=True)
     if notes.is_dir() and not any(notes.iterdir()):
         notes.rmdir()

@@ -328,11 +328,10 @@ def _progress(log: Path, episodes: int) -> str:
 RATE_WINDOW = 50_000  # interactions over which a run's recent rates are read for what it has left
 
 
-def _left(log: Path, episodes: int, cap: int) -> tuple[float, float]:
-    """Interactions and CPU seconds a run whose evaluations are ``log`` still needs to complete
+def _left(frame: pd.DataFrame, episodes: int, cap: int) -> tuple[float, float]:
+    """Interactions and CPU seconds a run whose evaluations are ``frame`` still needs to complete
     ``episodes`` (or reach its interaction cap ``cap``), at its rates (interactions per episode, CPU
     seconds per interaction) since its last evaluation at least ``RATE_WINDOW`` interactions back."""
-    frame = pd.read_csv(log)
     last = frame.iloc[-1]
     before = frame[frame.interactions <= last.interactions - RATE_WINDOW]
     first = before.iloc[-1] if len(before) else frame.iloc[0]
@@ -354,12 +353,13 @@ def _budget_left(preset: str, task: str, ds: int, algo: str, seeds: list[int]) -
     for seed in seeds:
         dpig = run_config(preset, algo, task, ds, seed)["dpig"]
         partial = preset_run_dir(BUDGET_NOTES / preset, task, ds, algo, seed) / PARTIAL_LOG
-        older = run_dir(preset, task, ds, algo, seed) / "log.csv"
-        started = partial.is_file() and pd.read_csv(partial).interactions.iloc[-1] >= RATE_WINDOW
-        left, cpu = _left(partial if started else older, dpig["episodes"], dpig["max_interactions"])
-        if not started:
-            done = pd.read_csv(older).iloc[-1]
-            left, cpu = left + done.interactions, cpu + done.cpu_time_s
+        frame = pd.read_csv(partial) if partial.is_file() else None
+        from_older = frame is None or frame.interactions.iloc[-1] < RATE_WINDOW
+        if from_older:
+            frame = pd.read_csv(run_dir(preset, task, ds, algo, seed) / "log.csv")
+        left, cpu = _left(frame, dpig["episodes"], dpig["max_interactions"])
+        if from_older:  # the older run's interactions are still to train as well
+            left, cpu = left + frame.interactions.iloc[-1], cpu + frame.cpu_time_s.iloc[-1]
         interactions, cpu_s = interactions + left, cpu_s + cpu
     return f"about {round(interactions, -4):,.0f} interactions, {cpu_s / 3600:.1f} CPU hours"
 
