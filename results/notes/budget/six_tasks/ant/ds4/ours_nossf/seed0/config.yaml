@@ -72,11 +72,10 @@ demos_sha256: fdbd96f103988034b2b1260b4a3f4971bf2e3f703a3465cf4e3638d13af87741
 machines:
 - AMD EPYC, AVX2
 batch:
-  size: 6
+  size: 5
   members:
   - ours seed0
   - ours seed1
   - ours seed2
   - ours_nossf seed0
-  - ours_nossf seed1
   - ours_nossf seed2
