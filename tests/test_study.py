@@ -242,7 +242,8 @@ def test_the_verdict_table_gives_each_cells_verdict_and_budget():
 def test_a_cell_is_judged_at_the_papers_budget_in_episodes_and_compared_where_both_ran():
     r"""Ours below PRR 0.9 after the paper's M episodes does not hold C1 (not 'not testable'), however
     few interactions that took; before M at its cap it is not testable. Against a shorter Ours\SSF,
-    C4 compares both at the shorter runs' last evaluation, and says so."""
+    C4 compares both at the shorter runs' last evaluation, and says so; against one that completed M
+    episodes in fewer interactions, both are at the paper's budget and compared at their ends."""
     six = load_preset("six_tasks")
     final, inter, t1 = _tables([("walker2d", 4, "ours", 0.80), ("walker2d", 4, "ours_nossf", 0.55)])
     done = [("walker2d", "ours", s, n, e, p) for s in range(3)
@@ -256,6 +257,11 @@ def test_a_cell_is_judged_at_the_papers_budget_in_episodes_and_compared_where_bo
     verdict, (c4,) = claims.claim_c4(six, final, inter, t1, _runs(done + short))
     assert "Ours 0.65, Ours\\SSF 0.55 at 300,000 interactions (the shorter runs' last evaluation)" in c4.text
     assert verdict == claims.HOLDS  # ahead by more than the margin where both ran
+    at_m = [("walker2d", "ours_nossf", s, n, e, p) for s in range(3)
+            for n, e, p in ((0, 0, 0.0), (300_000, 2000, 0.55))]  # M episodes before 300k: the paper's budget too
+    verdict, (c4,) = claims.claim_c4(six, final, inter, t1, _runs(done + at_m))
+    assert "Ours 0.80, Ours\\SSF 0.55 (each after the paper's M episodes)" in c4.text
+    assert verdict == claims.HOLDS
 
 
 def test_claims_report_the_averaged_policy_beside_ours():

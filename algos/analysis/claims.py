@@ -8,7 +8,8 @@ reach PRR 0.9 and whose Ours runs stopped at their interaction cap before M epis
 testable* rather than *does not hold*; a run that completed M episodes is at the paper's budget
 whatever its interactions. A comparison between two methods neither of which reached PRR 0.5 says
 nothing about either and is *not testable* as well; one between runs of different lengths compares
-them at the shorter run's last evaluation. The numbers come from
+them at the shorter run's last evaluation, unless every run of both completed the paper's M episodes
+(the same budget, the paper's, however many interactions each took). The numbers come from
 the tables beside the runs (``final.csv``, ``interactions.csv``, ``table1.csv``) and, for Hopper, from
 the study (``results/study/study.csv``) where it has been run; C2 and C3 on Hopper ds 4 are decided
 again against the GAIL the paper compared with (the paper preset's 50,000 pairs per iteration, one
@@ -197,7 +198,10 @@ def claim_c3(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
 
 def _common_end(runs: pd.DataFrame, task: str, ds: int, algos: tuple[str, str]) -> float | None:
     """Where two methods' runs of a cell trained for different interactions (both interacting), the
-    shorter one's last evaluation (the least of its seeds' last interactions); else None."""
+    shorter one's last evaluation (the least of its seeds' last interactions); None where they trained
+    alike, or where every run of both completed the paper's M episodes (the paper's budget for both)."""
+    if all(run_budget(runs, task, ds, algo).at_paper for algo in algos):
+        return None
     ends = []
     for algo in algos:
         last = _last_rows(runs, task, ds, algo)
@@ -209,10 +213,11 @@ def _common_end(runs: pd.DataFrame, task: str, ds: int, algos: tuple[str, str]) 
 
 
 def _compare(preset, final, runs, task, ds, better: str, worse: str) -> tuple[str, str]:
-    """Is ``better``'s final PRR above ``worse``'s in this cell? Runs of different lengths are compared
-    at the shorter run's last evaluation (the mean over seeds of each one's PRR there). Not testable
-    where neither reached PRR 0.5, or where ``better`` (an Ours variant) is still short of the expert
-    before the paper's budget (its runs, or the shorter ones compared with them, short of M episodes)."""
+    """Is ``better``'s final PRR above ``worse``'s in this cell? Runs of different lengths (not all at
+    the paper's M episodes) are compared at the shorter run's last evaluation (the mean over seeds of
+    each one's PRR there). Not testable where neither reached PRR 0.5, or where ``better`` (an Ours
+    variant) is still short of the expert before the paper's budget (its runs, or the shorter ones
+    compared with them, short of M episodes)."""
     a, b = _final(final, task, ds, better), _final(final, task, ds, worse)
     if a is None or b is None:
         return "", ""
@@ -222,6 +227,8 @@ def _compare(preset, final, runs, task, ds, better: str, worse: str) -> tuple[st
         a, b = (float(_last_rows(runs, task, ds, algo, end).prr.mean()) for algo in (better, worse))
         at_paper = at_paper and run_budget(runs, task, ds, worse).at_paper
         where = f" at {end:,.0f} interactions (the shorter runs' last evaluation)"
+    elif all(run_budget(runs, task, ds, algo).at_paper for algo in (better, worse)):
+        where = " (each after the paper's M episodes)"
     if max(a, b) < MEANINGFUL or (a < REACHED and not at_paper and a <= b + MARGIN):
         v = UNTESTABLE
     else:
@@ -285,7 +292,8 @@ CLAIMS = [
     ("C4", "The state screening function helps: Ours beats Ours\\SSF",
      f"final PRR of Ours above Ours\\SSF's by more than {MARGIN}; not testable where neither reached "
      f"{MEANINGFUL}, or where Ours is below PRR {REACHED} and not ahead before the paper's M episodes; runs "
-     "of different lengths compared at the shorter runs' last evaluation",
+     "of different lengths compared at the shorter runs' last evaluation, unless all of both completed "
+     "the paper's M episodes",
      claim_c4),
     ("C5", "BC and Ours\\int stay below Ours",
      f"final PRR of Ours above BC's and Ours\\int's by more than {MARGIN}; not testable as for C4",

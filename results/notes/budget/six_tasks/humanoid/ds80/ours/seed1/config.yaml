@@ -72,10 +72,8 @@ demos_sha256: 902f9fd1819c7a55a44226f5be6ac81da4cb2fe9385e9acbb826eece9c48797e
 machines:
 - AMD EPYC, AVX2
 batch:
-  size: 5
+  size: 3
   members:
   - ours seed0
   - ours seed1
   - ours seed2
-  - ours_nossf seed0
-  - ours_nossf seed1
