@@ -72,8 +72,7 @@ demos_sha256: 902f9fd1819c7a55a44226f5be6ac81da4cb2fe9385e9acbb826eece9c48797e
 machines:
 - AMD EPYC, AVX2
 batch:
-  size: 3
+  size: 2
   members:
   - ours seed0
   - ours seed1
-  - ours seed2
