@@ -198,10 +198,7 @@ def claim_c3(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
 
 def _common_end(runs: pd.DataFrame, task: str, ds: int, algos: tuple[str, str]) -> float | None:
     """Where two methods' runs of a cell trained for different interactions (both interacting), the
-    shorter one's last evaluation (the least of its seeds' last interactions); None where they trained
-    alike, or where every run of both completed the paper's M episodes (the paper's budget for both)."""
-    if all(run_budget(runs, task, ds, algo).at_paper for algo in algos):
-        return None
+    shorter one's last evaluation (the least of its seeds' last interactions); else None."""
     ends = []
     for algo in algos:
         last = _last_rows(runs, task, ds, algo)
@@ -221,13 +218,14 @@ def _compare(preset, final, runs, task, ds, better: str, worse: str) -> tuple[st
     a, b = _final(final, task, ds, better), _final(final, task, ds, worse)
     if a is None or b is None:
         return "", ""
-    end, where = _common_end(runs, task, ds, (better, worse)), ""
-    at_paper = run_budget(runs, task, ds, better).at_paper
+    at_paper, worse_at_paper = (run_budget(runs, task, ds, algo).at_paper for algo in (better, worse))
+    both_at_paper = at_paper and worse_at_paper  # the same budget, the paper's, whatever the interactions
+    end, where = (None if both_at_paper else _common_end(runs, task, ds, (better, worse))), ""
     if end is not None:
         a, b = (float(_last_rows(runs, task, ds, algo, end).prr.mean()) for algo in (better, worse))
-        at_paper = at_paper and run_budget(runs, task, ds, worse).at_paper
+        at_paper = both_at_paper
         where = f" at {end:,.0f} interactions (the shorter runs' last evaluation)"
-    elif all(run_budget(runs, task, ds, algo).at_paper for algo in (better, worse)):
+    elif both_at_paper:
         where = " (each after the paper's M episodes)"
     if max(a, b) < MEANINGFUL or (a < REACHED and not at_paper and a <= b + MARGIN):
         v = UNTESTABLE
