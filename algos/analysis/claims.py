@@ -219,14 +219,13 @@ def _compare(preset, final, runs, task, ds, better: str, worse: str) -> tuple[st
     if a is None or b is None:
         return "", ""
     at_paper, worse_at_paper = (run_budget(runs, task, ds, algo).at_paper for algo in (better, worse))
-    both_at_paper = at_paper and worse_at_paper  # the same budget, the paper's, whatever the interactions
-    end, where = (None if both_at_paper else _common_end(runs, task, ds, (better, worse))), ""
-    if end is not None:
+    if at_paper and worse_at_paper:  # the same budget, the paper's, whatever the interactions
+        end, where = None, " (each after the paper's M episodes)"
+    else:
+        end, where = _common_end(runs, task, ds, (better, worse)), ""
+    if end is not None:  # where both ran, which is short of M episodes for one of them at least
         a, b = (float(_last_rows(runs, task, ds, algo, end).prr.mean()) for algo in (better, worse))
-        at_paper = both_at_paper
-        where = f" at {end:,.0f} interactions (the shorter runs' last evaluation)"
-    elif both_at_paper:
-        where = " (each after the paper's M episodes)"
+        at_paper, where = False, f" at {end:,.0f} interactions (the shorter runs' last evaluation)"
     if max(a, b) < MEANINGFUL or (a < REACHED and not at_paper and a <= b + MARGIN):
         v = UNTESTABLE
     else:
