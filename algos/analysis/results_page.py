@@ -124,8 +124,10 @@ def grid_section(preset: str) -> list[str]:
             "so \"not reached\" unless most seeds did (seeds that reached it / seeds) (`interactions.csv`):", "",
             *reach_table(inter), "",
             "Training CPU per run, mean over seeds (min to max; the runs' last `cpu_time_s`: evaluation "
-            "excluded, a batch member's is its share of its batch's CPU time). Runs trained beside others "
-            "on shared cores, so these are planning numbers, not a benchmark:", "", *cpu_table(preset), ""]
+            "excluded, a batch member's is its share of its batch's CPU time; *batch*, the seeds' K as their "
+            "`config.yaml` records it, is that of a run's last process, so a run resumed in another batch "
+            "shows the last one's). Runs trained beside others on shared cores, so these are planning "
+            "numbers, not a benchmark:", "", *cpu_table(preset), ""]
 
 
 def study_section() -> list[str]:

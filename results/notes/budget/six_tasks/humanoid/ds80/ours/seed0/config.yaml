@@ -72,7 +72,6 @@ demos_sha256: 902f9fd1819c7a55a44226f5be6ac81da4cb2fe9385e9acbb826eece9c48797e
 machines:
 - AMD EPYC, AVX2
 batch:
-  size: 2
+  size: 1
   members:
   - ours seed0
-  - ours seed1
