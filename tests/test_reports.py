@@ -255,6 +255,28 @@ def test_the_readmes_claims_block_is_the_default_presets_verdicts():
     assert cells and all(line in Path(report_paths(default_preset())[0]).read_text() for line in cells)
 
 
+def test_the_runs_and_cpu_hours_the_docs_state_are_the_committed_logs():
+    """README (the default grid) and docs/presets.md (each preset's entry) state a grid's size and
+    training cost ("126 runs, 45.2 CPU hours"): its committed logs' count and the sum of their last
+    cpu_time_s, to a tenth of an hour."""
+    import re
+
+    def measured(preset: str) -> tuple[int, str]:
+        logs = list(Path("results", preset).glob("*/ds*/*/seed*/log.csv"))
+        return len(logs), f"{sum(float(pd.read_csv(log).cpu_time_s.iloc[-1]) for log in logs) / 3600:.1f}"
+
+    def stated(text: str) -> tuple[int, str] | None:
+        found = re.search(r"(\d+) runs, (\d+\.\d) CPU hours", " ".join(text.split()))
+        return (int(found[1]), found[2]) if found else None
+
+    assert stated(Path("README.md").read_text()) == measured("six_tasks"), "README.md: the default grid's runs"
+    entries = re.split(r"^- `(\w+)`", Path("docs/presets.md").read_text(), flags=re.M)[1:]
+    checked = [(name, stated(entry)) for name, entry in zip(entries[::2], entries[1::2]) if stated(entry)]
+    assert {"laptop", "six_tasks"} <= {name for name, _ in checked}
+    for name, claim in checked:
+        assert claim == measured(name), f"docs/presets.md, `{name}`: the logs say {measured(name)}"
+
+
 def test_the_report_registry_refuses_a_bad_entry_by_name(tmp_path):
     """config/reports.yaml is validated when it is loaded: a missing or unknown field, and an unknown
     input, need, option or method, names the report and what is wrong."""
