@@ -257,23 +257,26 @@ def test_the_readmes_claims_block_is_the_default_presets_verdicts():
 
 def test_the_runs_and_cpu_hours_the_docs_state_are_the_committed_logs():
     """README (the default grid) and docs/presets.md (each preset's entry) state a grid's size and
-    training cost ("126 runs, 45.2 CPU hours"): its committed logs' count and the sum of their last
-    cpu_time_s, to a tenth of an hour."""
+    training cost ("126 runs, 45.2 CPU hours"): its finished runs' count and the sum of their last
+    cpu_time_s (``training_cpu``, as docs/results.md tabulates them), to a tenth of an hour."""
     import re
 
+    from algos.analysis.results_page import training_cpu
+    from algos.core.config import default_preset
+
     def measured(preset: str) -> tuple[int, str]:
-        logs = list(Path("results", preset).glob("*/ds*/*/seed*/log.csv"))
-        return len(logs), f"{sum(float(pd.read_csv(log).cpu_time_s.iloc[-1]) for log in logs) / 3600:.1f}"
+        runs = training_cpu(preset)
+        return len(runs), f"{runs.cpu_s.sum() / 3600:.1f}"
 
     def stated(text: str) -> tuple[int, str] | None:
         found = re.search(r"(\d+) runs, (\d+\.\d) CPU hours", " ".join(text.split()))
         return (int(found[1]), found[2]) if found else None
 
-    assert stated(Path("README.md").read_text()) == measured("six_tasks"), "README.md: the default grid's runs"
+    assert stated(Path("README.md").read_text()) == measured(default_preset()), "README.md: the default grid's runs"
     entries = re.split(r"^- `(\w+)`", Path("docs/presets.md").read_text(), flags=re.M)[1:]
-    checked = [(name, stated(entry)) for name, entry in zip(entries[::2], entries[1::2]) if stated(entry)]
-    assert {"laptop", "six_tasks"} <= {name for name, _ in checked}
-    for name, claim in checked:
+    checked = {name: claim for name, entry in zip(entries[::2], entries[1::2]) if (claim := stated(entry))}
+    assert {"laptop", default_preset()} <= checked.keys()
+    for name, claim in checked.items():
         assert claim == measured(name), f"docs/presets.md, `{name}`: the logs say {measured(name)}"
 
 
