@@ -105,7 +105,7 @@ def test_a_members_run_does_not_depend_on_its_batch(experts_root, tmp_path):
                 a, b = (torch.load(d / name, weights_only=False)["policy"] for d in (batch, alone))
                 assert all(torch.equal(a[key], b[key]) for key in a), f"{batch / name}"
         cfg = yaml.safe_load((tmp_path / "nine" / algo / f"seed{seed}" / "config.yaml").read_text())
-        assert cfg["batch"] == {"size": 9, "members": [f"{a} seed{s}" for a, s in everyone]}
+        assert cfg["batch"] == {"size": 9, "members": [f"{a} seed{s}" for a, s in everyone], "sizes": [9]}
         assert yaml.safe_load((alone / "config.yaml").read_text())["batch"]["size"] == 1
     logs = [log_of(tmp_path / "nine" / a / f"seed{s}") for a, s in everyone]
     assert not logs[0]["return_mean"].equals(logs[1]["return_mean"])  # the members are different runs
@@ -143,15 +143,26 @@ def test_a_batch_charges_each_member_its_share_of_the_cpu_time():
 
 
 def test_kill_and_resume_of_a_batch_gives_the_same_logs(experts_root, tmp_path, monkeypatch):
+    """A batch of 3 killed after its checkpoints, its first member resumed alone and the other two as a
+    batch of 2: each log is the uninterrupted batch's, and each config.yaml records the K of every
+    process it trained in (``batch.sizes``), which Table 1's CPU-time label reads."""
+    from algos.analysis.metrics import cpu_time_kind
+
     whole = run_smoke_batch(experts_root, tmp_path, "whole")
     # killed after the checkpoints at 200 interactions (a batch update is one call for all members)
     killed_at_update(monkeypatch, 230, lambda: run_smoke_batch(experts_root, tmp_path, "killed"))
     killed = [tmp_path / "killed" / a / f"seed{s}" for a, s in BATCH]
     assert all((d / "checkpoint.pt").exists() and not (d / "log.csv").exists() for d in killed)
-    run_smoke_batch(experts_root, tmp_path, "killed")
+    (algo, seed), rest = BATCH[0], BATCH[1:]
+    run_smoke(experts_root, tmp_path, f"killed/{algo}/seed{seed}", algo=algo, seed=seed)
+    run_smoke_batch(experts_root, tmp_path, "killed", members=rest)
     for a, b in zip(whole, killed):
         pd.testing.assert_frame_equal(log_of(a), log_of(b))
         assert not (b / "checkpoint.pt").exists()
+    sizes = [yaml.safe_load((d / "config.yaml").read_text())["batch"]["sizes"] for d in (*whole, *killed)]
+    assert sizes == [[3]] * 3 + [[3, 1], [3, 2], [3, 2]]
+    assert cpu_time_kind([str(d) for d in whole]) == "batch shares (K=3)"
+    assert cpu_time_kind([str(d) for d in killed]) == "mixed: single runs, batch shares (K=2, K=3)"
 
 
 def test_nan_in_one_member_stops_that_member_only(experts_root, tmp_path, monkeypatch):

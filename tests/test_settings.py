@@ -122,3 +122,16 @@ def test_from_config_needs_a_known_method_and_its_section():
         RunSettings.from_config({**config, "algo": "gial"}, section_settings("gail"))
     with pytest.raises(ConfigError, match=r"^gail: missing; the section of gail's settings"):
         RunSettings.from_config({k: v for k, v in config.items() if k != "gail"}, section_settings("gail"))
+
+
+def test_a_batch_record_keeps_the_size_of_each_process_a_run_trained_in():
+    """``batch.sizes``: a fresh run's K; a resumed run's earlier sizes and its new K (a stretch once);
+    a record from before sizes were kept starts them at its last size; a run without a batch is K=1."""
+    from algos.core.settings import batch_after, batch_sizes
+
+    fresh = batch_after(None, ["ours seed0", "ours seed1"])
+    assert fresh == {"size": 2, "members": ["ours seed0", "ours seed1"], "sizes": [2]}
+    alone = batch_after(fresh, ["ours seed0"])
+    assert alone["sizes"] == [2, 1] and batch_after(alone, ["ours seed0"])["sizes"] == [2, 1]
+    assert batch_after({"size": 5, "members": ["ours seed2"]}, ["ours seed2"])["sizes"] == [5, 1]
+    assert batch_sizes({"batch": alone}) == (2, 1) and batch_sizes({"algo": "bc"}) == (1,)

@@ -14,6 +14,7 @@ import yaml
 from scipy import stats
 
 from algos.core.machine import NOT_RECORDED
+from algos.core.settings import batch_sizes
 
 REPS = 2000  # bootstrap replications
 SEED = 0  # of the bootstraps' random generator
@@ -41,8 +42,9 @@ def mean_time_to_expert(logs: list[pd.DataFrame]) -> tuple[float, str, float]:
 
 def cpu_time_kind(run_dirs: list[str]) -> str:
     """What the runs' ``cpu_time_s`` is: a single run's own, or a batch member's share (the batch's CPU
-    time / K, from ``batch.size`` in its config.yaml), which is not what one run alone costs."""
-    sizes = {yaml.safe_load((Path(d) / "config.yaml").read_text()).get("batch", {}).get("size", 1) for d in run_dirs}
+    time / K, from ``batch`` in its config.yaml, every stretch of a resumed run: ``batch_sizes``), which
+    is not what one run alone costs."""
+    sizes = {k for d in run_dirs for k in batch_sizes(yaml.safe_load((Path(d) / "config.yaml").read_text()))}
     shares = ", ".join(f"K={k}" for k in sorted(sizes - {1}))
     if not shares:
         return "single runs"

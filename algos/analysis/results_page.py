@@ -14,6 +14,7 @@ import yaml
 from algos.analysis.runs import load_runs, method_label
 from algos.core.config import load_preset, report_paths
 from algos.core.files import PARTIAL_LOG, atomic_write_text
+from algos.core.settings import batch_sizes
 
 GRIDS = ("six_tasks", "laptop", "dac")  # the presets whose grids are committed, most complete first
 NOTES = Path("results") / "notes"
@@ -82,11 +83,11 @@ def reach_table(inter: pd.DataFrame) -> list[str]:
 
 
 def training_cpu(preset: str) -> pd.DataFrame:
-    """One row per finished run of the preset's grid (``load_runs``): its batch size, interactions and
-    training CPU seconds (the last ``cpu_time_s`` of its ``log.csv``: evaluation excluded; a batch
+    """One row per finished run of the preset's grid (``load_runs``): its batch sizes ("5 then 1" for a
+    run resumed in another batch: ``batch_sizes``), interactions and training CPU seconds (the last ``cpu_time_s`` of its ``log.csv``: evaluation excluded; a batch
     member's is its share of the batch's)."""
     last = load_runs(preset).groupby("run_dir", sort=False).tail(1)
-    batch = [yaml.safe_load((Path(run) / "config.yaml").read_text()).get("batch", {}).get("size", 1)
+    batch = [" then ".join(map(str, batch_sizes(yaml.safe_load((Path(run) / "config.yaml").read_text()))))
              for run in last.run_dir]
     return pd.DataFrame({"task": last.task, "ds": last.ds, "method": [method_label(a) for a in last.algo],
                          "batch": batch, "interactions": last.interactions.astype(int),
@@ -125,9 +126,9 @@ def grid_section(preset: str) -> list[str]:
             *reach_table(inter), "",
             "Training CPU per run, mean over seeds (min to max; the runs' last `cpu_time_s`: evaluation "
             "excluded, a batch member's is its share of its batch's CPU time; *batch*, the seeds' K as their "
-            "`config.yaml` records it, is that of a run's last process, so a run resumed in another batch "
-            "shows the last one's). Runs trained beside others on shared cores, so these are planning "
-            "numbers, not a benchmark:", "", *cpu_table(preset), ""]
+            "`config.yaml` records it, each process's for a run resumed in another batch (\"5 then 1\"), where "
+            "it records them (`batch.sizes`; else its last process's). Runs trained beside others on shared "
+            "cores, so these are planning numbers, not a benchmark:", "", *cpu_table(preset), ""]
 
 
 def study_section() -> list[str]:

@@ -47,7 +47,7 @@ def summary(preset: dict) -> pd.DataFrame:
             "to PRR 0.9": float(np.median(to[0.9])), "reached 0.9": int(np.isfinite(to[0.9]).sum()),
             "R loss": _mean(last, "reward_loss"), "V loss": _mean(last, "screening_loss"),
             "mean v": _mean(last, "v_mean"), "CPU s": float(last.cpu_time_s.mean()),
-            "batch K": ",".join(sorted({str(batch_size(run)) for run, _ in members})),
+            "batch K": ",".join(sorted({batch_size(run) for run, _ in members})),
             "runs": " ".join(str(run.out) for run, _ in members),
         })
     return pd.DataFrame(rows)

@@ -49,6 +49,25 @@ class BatchRecord:
 
     size: int  # K; the run's cpu_time_s is its share (1 / K) of the batch's
     members: tuple[str, ...]  # each run of the batch as "<algo> seed<K>"
+    # K of each stretch the run trained in, in order (a resumed run's earlier processes, each stretch
+    # once); empty where not recorded: a run resumed from before they were starts them at its last size
+    sizes: tuple[int, ...] = ()
+
+
+def batch_sizes(config: Mapping[str, Any]) -> tuple[int, ...]:
+    """The K of each stretch of training of the run whose ``config.yaml`` is ``config``: its
+    ``batch.sizes``, else its ``batch.size`` (a record from before sizes were kept), else (1,)."""
+    batch = config.get("batch") or {}
+    return tuple(batch.get("sizes") or [batch.get("size", 1)])
+
+
+def batch_after(recorded: Mapping[str, Any] | None, members: list[str]) -> dict[str, Any]:
+    """``batch`` of a run that trains in one process with ``members`` ("<algo> seed<K>"): their number
+    K, themselves, and ``sizes``, the stretches' K in order (``recorded``: the ``batch`` of the run it
+    resumes; None for a fresh run)."""
+    sizes = list(batch_sizes({"batch": recorded})) if recorded else []
+    return {"size": len(members), "members": members,
+            "sizes": sizes if sizes and sizes[-1] == len(members) else [*sizes, len(members)]}
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,7 @@ import yaml
 from algos.core.errors import ConfigError
 from algos.core.files import PARTIAL_LOG, dataset_file, preset_run_dir
 from algos.core.registry import METHODS
+from algos.core.settings import batch_sizes
 
 ROOT = Path("results") / "study"
 PHASE_SEP = "__"
@@ -124,9 +125,10 @@ def budget(run: StudyRun) -> int | None:
     return int(value) if value is not None else None
 
 
-def batch_size(run: StudyRun) -> int:
-    """How many runs trained in the process of ``run`` (its config.yaml's ``batch``; 1 without one)."""
-    return int((_run_config(run).get("batch") or {}).get("size", 1))
+def batch_size(run: StudyRun) -> str:
+    """How many runs trained in the process of ``run`` (its config.yaml's ``batch``; 1 without one), each
+    process of a resumed run's: "3 then 1"."""
+    return " then ".join(map(str, batch_sizes(_run_config(run))))
 
 
 def area_under_prr(log: pd.DataFrame) -> float:

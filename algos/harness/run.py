@@ -3,7 +3,8 @@
 It holds the resolved ``config.yaml``, ``log.csv`` (written when the run ends), the final policy
 ``policy.pt``, and while running ``progress.csv`` and ``checkpoint.pt``. Runs of batched methods
 (config/methods.yaml) of one task and ds may train as one batch in one process; each keeps its own
-directory, and its ``config.yaml`` records the batch (``batch: {size: K, members: [...]}``).
+directory, and its ``config.yaml`` records the batch (``batch: {size: K, members: [...], sizes: [...]}``,
+sizes: the K of each process a resumed run trained in).
 
 This module does a run's bookkeeping around its method's code, which the dispatcher (``algos.run``)
 calls: the runs' configs resolved, checked and recorded, finished runs skipped and resumed ones checked
@@ -30,7 +31,7 @@ from algos.core.files import CHECKPOINT, atomic_write_text, run_dir
 from algos.core.machine import NOT_RECORDED, cpu_kind, machines_after
 from algos.core.performance import prr, read_performance
 from algos.core.registry import METHODS
-from algos.core.settings import LATER_KEYS, RunSettings
+from algos.core.settings import LATER_KEYS, RunSettings, batch_after
 from algos.data.experts import Episode
 from algos.data.inputs import coordinate_kinds
 from algos.data.run_data import run_dataset, run_dataset_sha256
@@ -143,7 +144,7 @@ def prepare_batch(members: list[tuple[str, int]], task: str, ds: int, preset: st
     if len(cfgs) > 1:
         check_batchable(cfgs)
     dirs = [Path(out or run_dir(preset, task, ds, algo, seed)) for out, (algo, seed) in zip(outs, members)]
-    todo, digest, performance, cpu = [], None, None, cpu_kind()
+    todo, earlier, digest, performance, cpu = [], [], None, None, cpu_kind()
     for cfg, out in zip(cfgs, dirs):
         if (out / KEPT_LOG).is_file() and (out / "policy.pt").is_file() and not (out / "log.csv").exists():
             shutil.copyfile(out / KEPT_LOG, out / "log.csv")
@@ -164,12 +165,13 @@ def prepare_batch(members: list[tuple[str, int]], task: str, ds: int, preset: st
         saved = _check_same_config(out / "config.yaml", cfg) if (out / "config.yaml").exists() else {}
         resumed = (out / CHECKPOINT).exists()  # (a run stopped before its first checkpoint starts afresh)
         cfg["machines"] = machines_after(saved.get("machines", [NOT_RECORDED]) if resumed else None, cpu)
+        earlier.append(saved.get("batch") if resumed else None)  # the batches it trained in so far
         todo.append((cfg, out))
     if not todo:
         _drop_kept_logs(dirs)
-    for cfg, out in todo:
+    for (cfg, out), recorded in zip(todo, earlier):
         if METHODS[cfg["algo"]].batched:  # cpu_time_s is a share of the batch's (algos.harness.context.TrainingClock)
-            cfg["batch"] = {"size": len(todo), "members": [f"{c['algo']} seed{c['seed']}" for c, _ in todo]}
+            cfg["batch"] = batch_after(recorded, [f"{c['algo']} seed{c['seed']}" for c, _ in todo])
         out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(out / "config.yaml", yaml.safe_dump(cfg, sort_keys=False))
     return Batch(dirs, todo, performance)
