@@ -512,9 +512,13 @@ PRR at the evaluations used. Where a cell used criterion b, its ratio compares t
 different PRR levels (each method's own best), so it is not the paper's "time to the expert's
 performance"; read it together with `prr_gail` and `prr_ours`. `ours_time_kind` says whether Ours'
 CPU times are single runs' own or the shares of runs trained as a batch (the batch's CPU time divided
-by its K runs), which is less than one run alone costs: the paper compared single runs. `cpus_*` name
-the kinds of CPU the runs trained on, with their numbers of runs (their `config.yaml`'s `machines`;
-"not recorded" for runs from before it was recorded): CPU times compare only on one kind.
+by its K runs), which is less than one run alone costs: the paper compared single runs. It reads the
+K of every process a run trained in (`batch.sizes` in its `config.yaml`); a run recorded before they
+were kept names its last process's K only, though one resumed in another batch (as some of the
+`six_tasks` runs to the paper's budget were, begun in a batch and ended alone) trained part of its
+time at another. `cpus_*` name the kinds of CPU the runs trained on, with their numbers of runs
+(their `config.yaml`'s `machines`; "not recorded" for runs from before it was recorded): CPU times
+compare only on one kind.
 
 {_md(t1)}
 ## Final PRR of each method
