@@ -84,8 +84,8 @@ def reach_table(inter: pd.DataFrame) -> list[str]:
 
 def training_cpu(preset: str) -> pd.DataFrame:
     """One row per finished run of the preset's grid (``load_runs``): its batch sizes ("5 then 1" for a
-    run resumed in another batch: ``batch_sizes``), interactions and training CPU seconds (the last ``cpu_time_s`` of its ``log.csv``: evaluation excluded; a batch
-    member's is its share of the batch's)."""
+    run resumed in another batch: ``batch_sizes``), interactions and training CPU seconds (the last
+    ``cpu_time_s`` of its ``log.csv``: evaluation excluded; a batch member's is its share of the batch's)."""
     last = load_runs(preset).groupby("run_dir", sort=False).tail(1)
     batch = [" then ".join(map(str, batch_sizes(yaml.safe_load((Path(run) / "config.yaml").read_text()))))
              for run in last.run_dir]
