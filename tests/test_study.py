@@ -182,7 +182,9 @@ def test_claims_cite_the_longest_study_runs_first(tmp_path):
 
 def test_claims_decide_c2_and_c3_against_the_paper_settings_gail(tmp_path):
     """The paper's GAIL (one seed) beside the study's variants that reached PRR 0.9: C2 from the
-    interactions to 0.9, C3 from the CPU time to PRR 1; a run stopped early gives only a bound."""
+    interactions to 0.9, C3 from the CPU time to PRR 1; a run stopped early gives only a bound.
+    With several seeds: the median interactions (a seed stopped early below 0.9 counted at what it
+    ran, so a median it decides is a bound) and the mean CPU time."""
     dirs = []
     for seed in range(3):  # Ours: PRR 0.9 at 300k, PRR 1 after 1000 CPU s
         d = tmp_path / "ours-v" / f"seed{seed}"
@@ -197,24 +199,40 @@ def test_claims_decide_c2_and_c3_against_the_paper_settings_gail(tmp_path):
     note.parent.mkdir()
     pd.DataFrame({"interactions": [0, 350_000, 700_000], "prr": [0.0, 0.3, 0.5],
                   "cpu_time_s": [0.0, 250.0, 500.0]}).to_csv(note, index=False)
-    lines = claims.paper_gail_lines(tmp_path / "study.csv", run, note)
+    lines = claims.paper_gail_lines(tmp_path / "study.csv", [run], [note])
     assert "stopped early at 700,000" in lines["C2"][0]
     assert lines["C2"][1].endswith("GAIL never reached it in 700,000: ratio > 2.3: " + claims.UNTESTABLE)
     assert lines["C3"][1].endswith("criteria GAIL b / Ours a: " + claims.UNTESTABLE)
     pd.DataFrame({"interactions": [0, 2_000_000, 3_000_000], "prr": [0.0, 0.92, 1.0],
                   "cpu_time_s": [0.0, 1500.0, 2000.0]}).to_csv(note, index=False)
-    lines = claims.paper_gail_lines(tmp_path / "study.csv", run, note)  # stopped by the rule: PRR 1
+    lines = claims.paper_gail_lines(tmp_path / "study.csv", [run], [note])  # stopped by the rule: PRR 1
     assert "stopped at its first evaluation with PRR >= 1.0, 3,000,000 of its 25,000,000" in lines["C2"][0]
     assert lines["C2"][1].endswith("GAIL / Ours = 6.7: " + claims.FAILS)
     assert lines["C3"][1].endswith("ratio 2.00 (paper 4.29), criteria GAIL a / Ours a: " + claims.HOLDS)
     run.parent.mkdir()
     pd.DataFrame({"interactions": [0, 4_000_000, 6_000_000], "prr": [0.0, 0.92, 1.0],
                   "cpu_time_s": [0.0, 3000.0, 4000.0]}).to_csv(run, index=False)
-    lines = claims.paper_gail_lines(tmp_path / "study.csv", run, note)  # the finished run wins over the note
+    lines = claims.paper_gail_lines(tmp_path / "study.csv", [run], [note])  # the finished run wins over the note
     assert "finished at 6,000,000" in lines["C2"][0]
     assert lines["C2"][1].endswith("GAIL / Ours = 13.3: " + claims.HOLDS)
     assert "batch shares (K=3)" in lines["C3"][1] and "ratio 4.00 (paper 4.29)" in lines["C3"][1]
     assert lines["C3"][1].endswith("criteria GAIL a / Ours a: " + claims.HOLDS)
+    more = [tmp_path / f"note{seed}" / "partial_log.csv" for seed in (1, 2)]
+    for path, prr, cpu in zip(more, ([0.0, 0.5, 0.8], [0.0, 0.95, 1.0]), (6000.0, 2000.0)):
+        path.parent.mkdir()
+        pd.DataFrame({"interactions": [0, 2_500_000, 5_000_000], "prr": prr,
+                      "cpu_time_s": [0.0, cpu / 2, cpu]}).to_csv(path, index=False)
+    runs, notes = [run, tmp_path / "none1", tmp_path / "none2"], [note, *more]
+    lines = claims.paper_gail_lines(tmp_path / "study.csv", runs, notes)  # 4M, never in 5M, 2.5M
+    assert "3 seeds, the median of their interactions and the mean of their CPU times: seed 0 finished" in lines["C2"][0]
+    assert "seed 1 stopped early at 5,000,000" in lines["C2"][0] and "seed 2 stopped at its first" in lines["C2"][0]
+    assert lines["C2"][1].endswith("GAIL 4,000,000; GAIL / Ours = 13.3: " + claims.HOLDS)
+    assert lines["C3"][1].endswith("criteria GAIL ab / Ours a: " + claims.UNTESTABLE)  # seed 1 never reached PRR 1
+    pd.DataFrame({"interactions": [0, 1_000_000], "prr": [0.0, 0.5], "cpu_time_s": [0.0, 900.0]}).to_csv(
+        more[1], index=False)
+    lines = claims.paper_gail_lines(tmp_path / "study.csv", runs, notes)  # 4M, never in 5M, never in 1M
+    assert lines["C2"][1].endswith("most of GAIL's seeds did not reach it: their median is at least 4,000,000: "
+                                   "ratio > 13.3: " + claims.HOLDS)
 
 
 def _runs(rows):

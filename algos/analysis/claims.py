@@ -18,15 +18,16 @@ seed) where that run or its early stop's note exists.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
 
-from algos.analysis.metrics import cpu_time_kind, interactions_to, mean_time_to_expert, time_to_expert
+from algos.analysis.metrics import cpu_time_kind, interactions_to, mean_time_to_expert
 from algos.core.config import DISPLAY_NAMES, load_preset
-from algos.core.files import PAPER_GAIL_NOTE, PAPER_GAIL_RUN, STUDY_CSV
+from algos.core.files import PAPER_GAIL_NOTES, PAPER_GAIL_RUNS, STUDY_CSV
 from algos.core.machine import NOT_RECORDED
 from algos.core.tasks import get_task
 
@@ -146,15 +147,17 @@ def claim_c1(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
     return _overall([f.verdict for f in lines]), lines
 
 
-def _c2_verdict(ours: float, gail: float, gail_total: int, ours_short: str) -> tuple[str, str]:
+def _c2_verdict(ours: float, gail: float, gail_total: int, ours_short: str,
+                never: str = "GAIL never reached it in {:,}") -> tuple[str, str]:
     """C2's rule on one cell: interactions to PRR 0.9 of Ours and GAIL (inf: never), GAIL's
-    interactions run, and the verdict where Ours never reached it."""
+    interactions run (a lower bound on its interactions to it where it never reached it, which
+    ``never`` words), and the verdict where Ours never reached it."""
     if not np.isfinite(ours):
         return ours_short, "Ours never reached it"
     if np.isfinite(gail):
         return (HOLDS if gail / ours >= 10 else FAILS), f"GAIL / Ours = {gail / ours:.1f}"
     bound = gail_total / ours
-    return (HOLDS if bound >= 10 else UNTESTABLE), f"GAIL never reached it in {gail_total:,}: ratio > {bound:.1f}"
+    return (HOLDS if bound >= 10 else UNTESTABLE), f"{never.format(gail_total)}: ratio > {bound:.1f}"
 
 
 def claim_c2(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
@@ -346,29 +349,39 @@ def _paper_gail_log(run: Path, note: Path, budget: int) -> tuple[pd.DataFrame, s
     return log, f"stopped early at {last:,} of its {budget:,} interactions; `{note}`"
 
 
-def paper_gail_lines(study_csv: Path = STUDY_CSV, run: Path = PAPER_GAIL_RUN, note: Path = PAPER_GAIL_NOTE,
-                     ) -> dict[str, list[str]]:
+def paper_gail_lines(study_csv: Path = STUDY_CSV, runs: Sequence[Path] = PAPER_GAIL_RUNS,
+                     notes: Sequence[Path] = PAPER_GAIL_NOTES) -> dict[str, list[str]]:
     """C2's and C3's rules on Hopper ds 4 against the GAIL the paper compared with (the paper preset's
-    settings, 50,000 pairs per iteration, seed 0), beside each finished Ours variant of the study
-    whose median run reached PRR 0.9; Markdown list items per claim. A run stopped early bounds
-    GAIL's interactions from below only by what it ran."""
+    settings, 50,000 pairs per iteration; ``runs[k]`` and ``notes[k]``: seed k's finished log and
+    note), beside each finished Ours variant of the study whose median run reached PRR 0.9; Markdown
+    list items per claim. GAIL's interactions to PRR 0.9 are the median over its seeds; a seed
+    stopped early below it counts at the interactions it ran, so the median is then a lower bound.
+    Its CPU time to the expert is the mean over its seeds, as in Table 1."""
     pairs, budget = gail_budget(load_preset("paper"), "hopper")
-    found = _paper_gail_log(run, note, budget)
-    if found is None or not study_csv.is_file():
+    found = [(seed, *log) for seed, (run, note) in enumerate(zip(runs, notes))
+             if (log := _paper_gail_log(run, note, budget)) is not None]
+    if not found or not study_csv.is_file():
         return {}
-    gail_log, ran = found
     study = pd.read_csv(study_csv)
     fast = study[(study.task == "hopper") & (study.ds == 4) & (study.method == "Ours") & _finished(study)
                  & np.isfinite(study["to PRR 0.9"])].sort_values("to PRR 0.9")
     if fast.empty:
         return {}
-    gail_to = interactions_to(gail_log, REACHED)
-    gail_cpu, gail_crit, _ = time_to_expert(gail_log)
+    logs = [log for _, log, _ in found]
+    reached = [interactions_to(log, REACHED) for log in logs]
+    gail_to = float(np.median(reached))
+    gail_bound = int(np.median([r if np.isfinite(r) else log.interactions.max() for r, log in zip(reached, logs)]))
+    gail_cpu, gail_crit, _ = mean_time_to_expert(logs)
     paper_ratio = get_task("hopper").paper_ratio(4)
-    head = f"hopper ds 4 against the paper's GAIL ({pairs:,} pairs per iteration, seed 0, {ran})"
+    seeds = "; ".join(f"seed {seed} {ran}" for seed, _, ran in found)
+    over = f"{len(found)} seeds, the median of their interactions and the mean of their CPU times: " \
+        if len(found) > 1 else ""
+    head = f"hopper ds 4 against the paper's GAIL ({pairs:,} pairs per iteration, {over}{seeds})"
+    never = ("most of GAIL's seeds did not reach it: their median is at least {:,}" if len(found) > 1
+             else "GAIL never reached it in {:,}")
     c2, c3 = [f"- {head}:"], [f"- {head}:"]
     for r in fast.to_dict("records"):
-        v, what = _c2_verdict(r["to PRR 0.9"], gail_to, int(gail_log.interactions.max()), UNTESTABLE)
+        v, what = _c2_verdict(r["to PRR 0.9"], gail_to, gail_bound, UNTESTABLE, never)
         c2.append(f"  - the study's `{r['variant']}` ({r['n']} seeds): interactions to PRR {REACHED}: "
                   f"Ours {_n(r['to PRR 0.9'])}, GAIL {_n(gail_to)}; {what}: {v}")
         dirs = r["runs"].split()

@@ -79,9 +79,11 @@ def run_dir(preset: str, task: str, ds: int | str, algo: str, seed: int | str) -
 
 # What the claims (algos.analysis.claims) read beside each preset's own tables: the study's summary;
 STUDY_CSV = Path("results") / "study" / "study.csv"
-# the GAIL the paper compared with (the paper preset: 50,000 pairs per iteration), Hopper ds 4 seed 0:
-# the finished run, or the note of a run stopped before its budget: at its first evaluation with
+# the GAIL the paper compared with (the paper preset: 50,000 pairs per iteration), Hopper ds 4, per
+# seed: the finished run, or the note of a run stopped before its budget: at its first evaluation with
 # PRR >= 1 (the study's stop rule: PRR 1 or the budget), or early.
-PAPER_GAIL_RUN = run_dir("paper", "hopper", 4, "gail", 0) / "log.csv"
-PAPER_GAIL_NOTE = run_dir("notes", "hopper", 4, "gail_paper_settings", 0) / PARTIAL_LOG
-CLAIM_SOURCES = (STUDY_CSV, PAPER_GAIL_RUN, PAPER_GAIL_NOTE)  # read beside each preset's own tables
+PAPER_GAIL_SEEDS = (0, 1, 2)
+PAPER_GAIL_RUNS = tuple(run_dir("paper", "hopper", 4, "gail", seed) / "log.csv" for seed in PAPER_GAIL_SEEDS)
+PAPER_GAIL_NOTES = tuple(run_dir("notes", "hopper", 4, "gail_paper_settings", seed) / PARTIAL_LOG
+                         for seed in PAPER_GAIL_SEEDS)
+CLAIM_SOURCES = (STUDY_CSV, *PAPER_GAIL_RUNS, *PAPER_GAIL_NOTES)  # read beside each preset's own tables
