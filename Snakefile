@@ -1,5 +1,5 @@
 # dpig-repro: the paper's comparisons as one workflow.
-#   snakemake all                          # laptop preset (default); profiles/default sets 2 cores
+#   snakemake all                          # the default preset (config/config.yaml: six_tasks); profiles/default sets 2 cores
 #   snakemake all --config preset=smoke
 from snakemake.utils import min_version, validate
 
