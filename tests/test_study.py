@@ -206,7 +206,8 @@ def test_claims_decide_c2_and_c3_against_the_paper_settings_gail(tmp_path):
     pd.DataFrame({"interactions": [0, 2_000_000, 3_000_000], "prr": [0.0, 0.92, 1.0],
                   "cpu_time_s": [0.0, 1500.0, 2000.0]}).to_csv(note, index=False)
     lines = claims.paper_gail_lines(tmp_path / "study.csv", [run], [note])  # stopped by the rule: PRR 1
-    assert "stopped at its first evaluation with PRR >= 1.0, 3,000,000 of its 25,000,000" in lines["C2"][0]
+    assert "to PRR 1 or its 25,000,000 interactions, the study's stop rule; seed 0 stopped at its first evaluation " \
+        "with PRR >= 1.0, 3,000,000 interactions" in lines["C2"][0]
     assert lines["C2"][1].endswith("GAIL / Ours = 6.7: " + claims.FAILS)
     assert lines["C3"][1].endswith("ratio 2.00 (paper 4.29), criteria GAIL a / Ours a: " + claims.HOLDS)
     run.parent.mkdir()

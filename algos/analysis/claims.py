@@ -333,20 +333,19 @@ def _finished(study: pd.DataFrame) -> pd.Series:
     return study["finished"] == study["n"] if "finished" in study else pd.Series(True, index=study.index)
 
 
-def _paper_gail_log(run: Path, note: Path, budget: int) -> tuple[pd.DataFrame, str] | None:
-    """The paper-settings GAIL's log and how far it ran (with the file), from the finished run or
-    the note of a stop before its budget; ``budget``: its interactions if it ran to the end."""
+def _paper_gail_log(run: Path, note: Path) -> tuple[pd.DataFrame, str] | None:
+    """A paper-settings GAIL seed's log and how far it ran (with the file), from the finished run or
+    the note of a stop before its budget."""
     if run.is_file():
         log = pd.read_csv(run)
-        return log, f"finished at {int(log.interactions.max()):,} interactions; `{run}`"
+        return log, f"finished at {int(log.interactions.max()):,} interactions (`{run}`)"
     if not note.is_file():
         return None
     log = pd.read_csv(note)
     last = int(log.interactions.max())
     if log.prr.iloc[-1] >= 1.0 and (log.prr.iloc[:-1] < 1.0).all():
-        return log, (f"stopped at its first evaluation with PRR >= 1.0, {last:,} of its {budget:,} "
-                     f"interactions (the study's stop rule: PRR 1 or the budget); `{note}`")
-    return log, f"stopped early at {last:,} of its {budget:,} interactions; `{note}`"
+        return log, f"stopped at its first evaluation with PRR >= 1.0, {last:,} interactions (`{note}`)"
+    return log, f"stopped early at {last:,} interactions (`{note}`)"
 
 
 def paper_gail_lines(study_csv: Path = STUDY_CSV, runs: Sequence[Path] = PAPER_GAIL_RUNS,
@@ -359,7 +358,7 @@ def paper_gail_lines(study_csv: Path = STUDY_CSV, runs: Sequence[Path] = PAPER_G
     Its CPU time to the expert is the mean over its seeds, as in Table 1."""
     pairs, budget = gail_budget(load_preset("paper"), "hopper")
     found = [(seed, *log) for seed, (run, note) in enumerate(zip(runs, notes))
-             if (log := _paper_gail_log(run, note, budget)) is not None]
+             if (log := _paper_gail_log(run, note)) is not None]
     if not found or not study_csv.is_file():
         return {}
     study = pd.read_csv(study_csv)
@@ -376,7 +375,8 @@ def paper_gail_lines(study_csv: Path = STUDY_CSV, runs: Sequence[Path] = PAPER_G
     seeds = "; ".join(f"seed {seed} {ran}" for seed, _, ran in found)
     over = f"{len(found)} seeds, the median of their interactions and the mean of their CPU times: " \
         if len(found) > 1 else ""
-    head = f"hopper ds 4 against the paper's GAIL ({pairs:,} pairs per iteration, {over}{seeds})"
+    head = (f"hopper ds 4 against the paper's GAIL ({pairs:,} pairs per iteration, to PRR 1 or its "
+            f"{budget:,} interactions, the study's stop rule; {over}{seeds})")
     never = ("most of GAIL's seeds did not reach it: their median is at least {:,}" if len(found) > 1
              else "GAIL never reached it in {:,}")
     c2, c3 = [f"- {head}:"], [f"- {head}:"]
