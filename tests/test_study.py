@@ -184,7 +184,8 @@ def test_claims_decide_c2_and_c3_against_the_paper_settings_gail(tmp_path):
     """The paper's GAIL (one seed) beside the study's variants that reached PRR 0.9: C2 from the
     interactions to 0.9, C3 from the CPU time to PRR 1; a run stopped early gives only a bound.
     With several seeds: the median interactions (a seed stopped early below 0.9 counted at what it
-    ran, so a median it decides is a bound) and the mean CPU time."""
+    ran and as never, so a median it decides is a range, decided where the range is) and the mean
+    CPU time; a median seed that ran its budget without reaching 0.9 bounds the ratio by the budget."""
     dirs = []
     for seed in range(3):  # Ours: PRR 0.9 at 300k, PRR 1 after 1000 CPU s
         d = tmp_path / "ours-v" / f"seed{seed}"
@@ -201,7 +202,8 @@ def test_claims_decide_c2_and_c3_against_the_paper_settings_gail(tmp_path):
                   "cpu_time_s": [0.0, 250.0, 500.0]}).to_csv(note, index=False)
     lines = claims.paper_gail_lines(tmp_path / "study.csv", [run], [note])
     assert "stopped early at 700,000" in lines["C2"][0]
-    assert lines["C2"][1].endswith("GAIL never reached it in 700,000: ratio > 2.3: " + claims.UNTESTABLE)
+    assert lines["C2"][1].endswith("GAIL 700,000 or more; a seed stopped early below it decides GAIL's median: "
+                                   "GAIL / Ours > 2.3: " + claims.UNTESTABLE)
     assert lines["C3"][1].endswith("criteria GAIL b / Ours a: " + claims.UNTESTABLE)
     pd.DataFrame({"interactions": [0, 2_000_000, 3_000_000], "prr": [0.0, 0.92, 1.0],
                   "cpu_time_s": [0.0, 1500.0, 2000.0]}).to_csv(note, index=False)
@@ -224,16 +226,35 @@ def test_claims_decide_c2_and_c3_against_the_paper_settings_gail(tmp_path):
         pd.DataFrame({"interactions": [0, 2_500_000, 5_000_000], "prr": prr,
                       "cpu_time_s": [0.0, cpu / 2, cpu]}).to_csv(path, index=False)
     runs, notes = [run, tmp_path / "none1", tmp_path / "none2"], [note, *more]
-    lines = claims.paper_gail_lines(tmp_path / "study.csv", runs, notes)  # 4M, never in 5M, 2.5M
+    lines = claims.paper_gail_lines(tmp_path / "study.csv", runs, notes)  # 4M, not yet in 5M, 2.5M
     assert "3 seeds, the median of their interactions and the mean of their CPU times: seed 0 finished" in lines["C2"][0]
     assert "seed 1 stopped early at 5,000,000" in lines["C2"][0] and "seed 2 stopped at its first" in lines["C2"][0]
     assert lines["C2"][1].endswith("GAIL 4,000,000; GAIL / Ours = 13.3: " + claims.HOLDS)
     assert lines["C3"][1].endswith("criteria GAIL ab / Ours a: " + claims.UNTESTABLE)  # seed 1 never reached PRR 1
     pd.DataFrame({"interactions": [0, 1_000_000], "prr": [0.0, 0.5], "cpu_time_s": [0.0, 900.0]}).to_csv(
         more[1], index=False)
-    lines = claims.paper_gail_lines(tmp_path / "study.csv", runs, notes)  # 4M, never in 5M, never in 1M
-    assert lines["C2"][1].endswith("most of GAIL's seeds did not reach it: their median is at least 4,000,000: "
-                                   "ratio > 13.3: " + claims.HOLDS)
+    lines = claims.paper_gail_lines(tmp_path / "study.csv", runs, notes)  # 4M, not yet in 5M, not yet in 1M
+    assert lines["C2"][1].endswith("GAIL 4,000,000 or more; a seed stopped early below it decides GAIL's median: "
+                                   "GAIL / Ours > 13.3: " + claims.HOLDS)
+    pd.DataFrame({"interactions": [0, 2_000_000, 2_500_000], "prr": [0.0, 0.95, 1.0], "cpu_time_s": [0.0, 1.0, 2.0]}
+                 ).to_csv(more[0], index=False)
+    pd.DataFrame({"interactions": [0, 2_000_000, 3_000_000], "prr": [0.0, 0.92, 1.0], "cpu_time_s": [0.0, 1.0, 2.0]}
+                 ).to_csv(run, index=False)
+    lines = claims.paper_gail_lines(tmp_path / "study.csv", runs, notes)  # 2M, 2M, not yet in 1M: 2M to 2M
+    assert lines["C2"][1].endswith("GAIL 2,000,000; GAIL / Ours = 6.7: " + claims.FAILS)
+    pd.DataFrame({"interactions": [0, 2_500_000], "prr": [0.0, 0.95], "cpu_time_s": [0.0, 1.0]}).to_csv(
+        more[0], index=False)
+    lines = claims.paper_gail_lines(tmp_path / "study.csv", runs, notes)  # 2M, 2.5M, not yet in 1M
+    assert lines["C2"][1].endswith("GAIL 2,000,000 to 2,500,000; a seed stopped early below it decides GAIL's "
+                                   "median: GAIL / Ours = 6.7 to 8.3: " + claims.FAILS)
+    pd.DataFrame({"interactions": [0, 3_000_000], "prr": [0.0, 0.5], "cpu_time_s": [0.0, 1.0]}).to_csv(
+        run, index=False)
+    lines = claims.paper_gail_lines(tmp_path / "study.csv", runs, notes)  # never in 3M, 2.5M, not yet in 1M
+    assert lines["C2"][1].endswith("GAIL 2,500,000 or more; a seed stopped early below it decides GAIL's median: "
+                                   "GAIL / Ours > 8.3: " + claims.UNTESTABLE)
+    lines = claims.paper_gail_lines(tmp_path / "study.csv", [run], [note])  # finished without reaching it
+    assert lines["C2"][1].endswith("GAIL never; GAIL's median seed never reached it in 25,000,000: ratio > 83.3: "
+                                   + claims.HOLDS)
 
 
 def _runs(rows):

@@ -147,17 +147,15 @@ def claim_c1(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
     return _overall([f.verdict for f in lines]), lines
 
 
-def _c2_verdict(ours: float, gail: float, gail_total: int, ours_short: str,
-                never: str = "GAIL never reached it in {:,}") -> tuple[str, str]:
+def _c2_verdict(ours: float, gail: float, gail_total: int, ours_short: str) -> tuple[str, str]:
     """C2's rule on one cell: interactions to PRR 0.9 of Ours and GAIL (inf: never), GAIL's
-    interactions run (a lower bound on its interactions to it where it never reached it, which
-    ``never`` words), and the verdict where Ours never reached it."""
+    interactions run, and the verdict where Ours never reached it."""
     if not np.isfinite(ours):
         return ours_short, "Ours never reached it"
     if np.isfinite(gail):
         return (HOLDS if gail / ours >= 10 else FAILS), f"GAIL / Ours = {gail / ours:.1f}"
     bound = gail_total / ours
-    return (HOLDS if bound >= 10 else UNTESTABLE), f"{never.format(gail_total)}: ratio > {bound:.1f}"
+    return (HOLDS if bound >= 10 else UNTESTABLE), f"GAIL never reached it in {gail_total:,}: ratio > {bound:.1f}"
 
 
 def claim_c2(preset, final, inter, t1, runs) -> tuple[str, list[str]]:
@@ -333,19 +331,57 @@ def _finished(study: pd.DataFrame) -> pd.Series:
     return study["finished"] == study["n"] if "finished" in study else pd.Series(True, index=study.index)
 
 
-def _paper_gail_log(run: Path, note: Path) -> tuple[pd.DataFrame, str] | None:
-    """A paper-settings GAIL seed's log and how far it ran (with the file), from the finished run or
-    the note of a stop before its budget."""
+class PaperGailSeed(NamedTuple):
+    """One seed of the paper-settings GAIL as the claims read it."""
+
+    seed: int
+    log: pd.DataFrame
+    ran: str  # how far it ran, with its file
+    early: bool  # stopped before PRR 1 and before its budget: its interactions to a level it has not reached are unknown
+
+
+def _paper_gail_log(seed: int, run: Path, note: Path) -> PaperGailSeed | None:
+    """Seed ``seed`` of the paper-settings GAIL, from its finished run or the note of a stop before its
+    budget (at its first evaluation with PRR >= 1, or early); None where it has neither."""
     if run.is_file():
         log = pd.read_csv(run)
-        return log, f"finished at {int(log.interactions.max()):,} interactions (`{run}`)"
+        return PaperGailSeed(seed, log, f"finished at {int(log.interactions.max()):,} interactions (`{run}`)", False)
     if not note.is_file():
         return None
     log = pd.read_csv(note)
     last = int(log.interactions.max())
     if log.prr.iloc[-1] >= 1.0 and (log.prr.iloc[:-1] < 1.0).all():
-        return log, f"stopped at its first evaluation with PRR >= 1.0, {last:,} interactions (`{note}`)"
-    return log, f"stopped early at {last:,} interactions (`{note}`)"
+        return PaperGailSeed(seed, log, f"stopped at its first evaluation with PRR >= 1.0, {last:,} interactions "
+                                        f"(`{note}`)", False)
+    return PaperGailSeed(seed, log, f"stopped early at {last:,} interactions (`{note}`)", True)
+
+
+def _gail_median_to(seeds: list[PaperGailSeed], level: float) -> tuple[float, float]:
+    """The range of GAIL's median interactions to PRR ``level`` over ``seeds``: a seed stopped early
+    below it counts at the interactions it ran for the low end and as never for the high end (the two
+    agree where it does not decide the median); a finished seed that never reached it counts as never."""
+    to = [interactions_to(s.log, level) for s in seeds]
+    low = [float(s.log.interactions.max()) if s.early and not np.isfinite(t) else t for s, t in zip(seeds, to)]
+    return float(np.median(low)), float(np.median(to))
+
+
+def _c2_against(ours: float, gail: tuple[float, float], budget: int) -> tuple[str, str, str]:
+    """C2's rule against the paper-settings GAIL, whose median interactions to PRR 0.9 lie in ``gail``
+    (low, high; ``budget``: a finished seed's interactions): decided where the whole range is on one
+    side of ten times Ours'. GAIL's median in words, the reason and the verdict."""
+    low, high = gail
+    if not np.isfinite(ours):
+        return _n(high), "Ours never reached it", UNTESTABLE
+    if not np.isfinite(low):  # the median seed ran its whole budget without reaching it
+        verdict = HOLDS if budget / ours >= 10 else UNTESTABLE
+        return "never", f"GAIL's median seed never reached it in {budget:,}: ratio > {budget / ours:.1f}", verdict
+    if low == high:
+        return _n(low), f"GAIL / Ours = {low / ours:.1f}", HOLDS if low / ours >= 10 else FAILS
+    verdict = HOLDS if low / ours >= 10 else FAILS if high / ours < 10 else UNTESTABLE
+    early = "a seed stopped early below it decides GAIL's median"
+    if np.isfinite(high):
+        return f"{low:,.0f} to {high:,.0f}", f"{early}: GAIL / Ours = {low / ours:.1f} to {high / ours:.1f}", verdict
+    return f"{low:,.0f} or more", f"{early}: GAIL / Ours > {low / ours:.1f}", verdict
 
 
 def paper_gail_lines(study_csv: Path = STUDY_CSV, runs: Sequence[Path] = PAPER_GAIL_RUNS,
@@ -353,37 +389,32 @@ def paper_gail_lines(study_csv: Path = STUDY_CSV, runs: Sequence[Path] = PAPER_G
     """C2's and C3's rules on Hopper ds 4 against the GAIL the paper compared with (the paper preset's
     settings, 50,000 pairs per iteration; ``runs[k]`` and ``notes[k]``: seed k's finished log and
     note), beside each finished Ours variant of the study whose median run reached PRR 0.9; Markdown
-    list items per claim. GAIL's interactions to PRR 0.9 are the median over its seeds; a seed
-    stopped early below it counts at the interactions it ran, so the median is then a lower bound.
-    Its CPU time to the expert is the mean over its seeds, as in Table 1."""
+    list items per claim. GAIL's interactions to PRR 0.9 are the median over its seeds
+    (``_gail_median_to``: a range where a seed stopped early decides it); its CPU time to the expert
+    the mean over its seeds, as in Table 1."""
     pairs, budget = gail_budget(load_preset("paper"), "hopper")
-    found = [(seed, *log) for seed, (run, note) in enumerate(zip(runs, notes))
-             if (log := _paper_gail_log(run, note)) is not None]
-    if not found or not study_csv.is_file():
+    seeds = [found for seed, (run, note) in enumerate(zip(runs, notes))
+             if (found := _paper_gail_log(seed, run, note)) is not None]
+    if not seeds or not study_csv.is_file():
         return {}
     study = pd.read_csv(study_csv)
     fast = study[(study.task == "hopper") & (study.ds == 4) & (study.method == "Ours") & _finished(study)
                  & np.isfinite(study["to PRR 0.9"])].sort_values("to PRR 0.9")
     if fast.empty:
         return {}
-    logs = [log for _, log, _ in found]
-    reached = [interactions_to(log, REACHED) for log in logs]
-    gail_to = float(np.median(reached))
-    gail_bound = int(np.median([r if np.isfinite(r) else log.interactions.max() for r, log in zip(reached, logs)]))
-    gail_cpu, gail_crit, _ = mean_time_to_expert(logs)
+    gail_to = _gail_median_to(seeds, REACHED)
+    gail_cpu, gail_crit, _ = mean_time_to_expert([s.log for s in seeds])
     paper_ratio = get_task("hopper").paper_ratio(4)
-    seeds = "; ".join(f"seed {seed} {ran}" for seed, _, ran in found)
-    over = f"{len(found)} seeds, the median of their interactions and the mean of their CPU times: " \
-        if len(found) > 1 else ""
+    over = f"{len(seeds)} seeds, the median of their interactions and the mean of their CPU times: " \
+        if len(seeds) > 1 else ""
     head = (f"hopper ds 4 against the paper's GAIL ({pairs:,} pairs per iteration, to PRR 1 or its "
-            f"{budget:,} interactions, the study's stop rule; {over}{seeds})")
-    never = ("most of GAIL's seeds did not reach it: their median is at least {:,}" if len(found) > 1
-             else "GAIL never reached it in {:,}")
+            f"{budget:,} interactions, the study's stop rule; {over}"
+            + "; ".join(f"seed {s.seed} {s.ran}" for s in seeds) + ")")
     c2, c3 = [f"- {head}:"], [f"- {head}:"]
     for r in fast.to_dict("records"):
-        v, what = _c2_verdict(r["to PRR 0.9"], gail_to, gail_bound, UNTESTABLE, never)
+        gail, what, v = _c2_against(r["to PRR 0.9"], gail_to, budget)
         c2.append(f"  - the study's `{r['variant']}` ({r['n']} seeds): interactions to PRR {REACHED}: "
-                  f"Ours {_n(r['to PRR 0.9'])}, GAIL {_n(gail_to)}; {what}: {v}")
+                  f"Ours {_n(r['to PRR 0.9'])}, GAIL {gail}; {what}: {v}")
         dirs = r["runs"].split()
         ours_cpu, ours_crit, _ = mean_time_to_expert([pd.read_csv(Path(d) / "log.csv") for d in dirs])
         v = _c3_verdict(gail_cpu / ours_cpu, gail_crit, ours_crit)
