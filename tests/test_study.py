@@ -198,39 +198,47 @@ def test_claims_decide_c2_and_c3_against_the_paper_settings_gail(tmp_path):
                    "runs": " ".join(dirs)}]).to_csv(tmp_path / "study.csv", index=False)
     run, note = tmp_path / "gail" / "log.csv", tmp_path / "note" / "partial_log.csv"
     note.parent.mkdir()
+    (note.parent / "config.yaml").write_text("machines: ['AMD EPYC, AVX2']\n")
     pd.DataFrame({"interactions": [0, 350_000, 700_000], "prr": [0.0, 0.3, 0.5],
                   "cpu_time_s": [0.0, 250.0, 500.0]}).to_csv(note, index=False)
     lines = claims.paper_gail_lines(tmp_path / "study.csv", [run], [note])
     assert "stopped early at 700,000" in lines["C2"][0]
     assert lines["C2"][1].endswith("GAIL 700,000 or more; a seed stopped early below it decides GAIL's median: "
                                    "GAIL / Ours > 2.3: " + claims.UNTESTABLE)
-    assert lines["C3"][1].endswith("criteria GAIL b / Ours a: " + claims.UNTESTABLE)
+    assert lines["C3"][1].endswith("criteria GAIL b / Ours a; CPUs: GAIL AMD EPYC, AVX2 (1), Ours not recorded (3): "
+                                   + claims.UNTESTABLE)
     pd.DataFrame({"interactions": [0, 2_000_000, 3_000_000], "prr": [0.0, 0.92, 1.0],
                   "cpu_time_s": [0.0, 1500.0, 2000.0]}).to_csv(note, index=False)
     lines = claims.paper_gail_lines(tmp_path / "study.csv", [run], [note])  # stopped by the rule: PRR 1
     assert "to PRR 1 or its 25,000,000 interactions, the study's stop rule; seed 0 stopped at its first evaluation " \
         "with PRR >= 1.0, 3,000,000 interactions" in lines["C2"][0]
     assert lines["C2"][1].endswith("GAIL / Ours = 6.7: " + claims.FAILS)
-    assert lines["C3"][1].endswith("ratio 2.00 (paper 4.29), criteria GAIL a / Ours a: " + claims.HOLDS)
+    assert lines["C3"][1].endswith("ratio 2.00 (paper 4.29), criteria GAIL a / Ours a; CPUs: GAIL AMD EPYC, AVX2 "
+                                   "(1), Ours not recorded (3): " + claims.HOLDS)
     run.parent.mkdir()
+    (run.parent / "config.yaml").write_text("algo: gail\n")
     pd.DataFrame({"interactions": [0, 4_000_000, 6_000_000], "prr": [0.0, 0.92, 1.0],
                   "cpu_time_s": [0.0, 3000.0, 4000.0]}).to_csv(run, index=False)
     lines = claims.paper_gail_lines(tmp_path / "study.csv", [run], [note])  # the finished run wins over the note
     assert "finished at 6,000,000" in lines["C2"][0]
     assert lines["C2"][1].endswith("GAIL / Ours = 13.3: " + claims.HOLDS)
     assert "batch shares (K=3)" in lines["C3"][1] and "ratio 4.00 (paper 4.29)" in lines["C3"][1]
-    assert lines["C3"][1].endswith("criteria GAIL a / Ours a: " + claims.HOLDS)
+    assert lines["C3"][1].endswith("criteria GAIL a / Ours a; CPUs: GAIL not recorded (1), Ours not recorded (3): "
+                                   + claims.HOLDS)
     more = [tmp_path / f"note{seed}" / "partial_log.csv" for seed in (1, 2)]
     for path, prr, cpu in zip(more, ([0.0, 0.5, 0.8], [0.0, 0.95, 1.0]), (6000.0, 2000.0)):
         path.parent.mkdir()
+        (path.parent / "config.yaml").write_text("machines: ['AMD EPYC, AVX2']\n")
         pd.DataFrame({"interactions": [0, 2_500_000, 5_000_000], "prr": prr,
                       "cpu_time_s": [0.0, cpu / 2, cpu]}).to_csv(path, index=False)
     runs, notes = [run, tmp_path / "none1", tmp_path / "none2"], [note, *more]
     lines = claims.paper_gail_lines(tmp_path / "study.csv", runs, notes)  # 4M, not yet in 5M, 2.5M
-    assert "3 seeds, the median of their interactions and the mean of their CPU times: seed 0 finished" in lines["C2"][0]
+    assert ("3 seeds, the median of their interactions and the mean of their CPU times: seed 0 finished"
+            in lines["C2"][0])
     assert "seed 1 stopped early at 5,000,000" in lines["C2"][0] and "seed 2 stopped at its first" in lines["C2"][0]
     assert lines["C2"][1].endswith("GAIL 4,000,000; GAIL / Ours = 13.3: " + claims.HOLDS)
-    assert lines["C3"][1].endswith("criteria GAIL ab / Ours a: " + claims.UNTESTABLE)  # seed 1 never reached PRR 1
+    assert lines["C3"][1].endswith("criteria GAIL ab / Ours a; CPUs: GAIL AMD EPYC, AVX2 (2); not recorded (1), Ours "
+                                   "not recorded (3): " + claims.UNTESTABLE)  # seed 1 never reached PRR 1
     pd.DataFrame({"interactions": [0, 1_000_000], "prr": [0.0, 0.5], "cpu_time_s": [0.0, 900.0]}).to_csv(
         more[1], index=False)
     lines = claims.paper_gail_lines(tmp_path / "study.csv", runs, notes)  # 4M, not yet in 5M, not yet in 1M

@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from algos.analysis.metrics import cpu_time_kind, interactions_to, mean_time_to_expert
+from algos.analysis.metrics import cpu_kinds, cpu_time_kind, interactions_to, mean_time_to_expert
 from algos.core.config import DISPLAY_NAMES, load_preset
 from algos.core.files import PAPER_GAIL_NOTES, PAPER_GAIL_RUNS, STUDY_CSV
 from algos.core.machine import NOT_RECORDED
@@ -335,9 +335,11 @@ class PaperGailSeed(NamedTuple):
     """One seed of the paper-settings GAIL as the claims read it."""
 
     seed: int
+    run_dir: Path  # the directory of its log and config.yaml
     log: pd.DataFrame
     ran: str  # how far it ran, with its file
-    early: bool  # stopped before PRR 1 and before its budget: its interactions to a level it has not reached are unknown
+    # stopped before PRR 1 and before its budget: its interactions to a level it has not reached are unknown
+    early: bool
 
 
 def _paper_gail_log(seed: int, run: Path, note: Path) -> PaperGailSeed | None:
@@ -345,15 +347,16 @@ def _paper_gail_log(seed: int, run: Path, note: Path) -> PaperGailSeed | None:
     budget (at its first evaluation with PRR >= 1, or early); None where it has neither."""
     if run.is_file():
         log = pd.read_csv(run)
-        return PaperGailSeed(seed, log, f"finished at {int(log.interactions.max()):,} interactions (`{run}`)", False)
+        ran = f"finished at {int(log.interactions.max()):,} interactions (`{run}`)"
+        return PaperGailSeed(seed, run.parent, log, ran, False)
     if not note.is_file():
         return None
     log = pd.read_csv(note)
     last = int(log.interactions.max())
     if log.prr.iloc[-1] >= 1.0 and (log.prr.iloc[:-1] < 1.0).all():
-        return PaperGailSeed(seed, log, f"stopped at its first evaluation with PRR >= 1.0, {last:,} interactions "
-                                        f"(`{note}`)", False)
-    return PaperGailSeed(seed, log, f"stopped early at {last:,} interactions (`{note}`)", True)
+        ran = f"stopped at its first evaluation with PRR >= 1.0, {last:,} interactions (`{note}`)"
+        return PaperGailSeed(seed, note.parent, log, ran, False)
+    return PaperGailSeed(seed, note.parent, log, f"stopped early at {last:,} interactions (`{note}`)", True)
 
 
 def _gail_median_to(seeds: list[PaperGailSeed], level: float) -> tuple[float, float]:
@@ -404,6 +407,7 @@ def paper_gail_lines(study_csv: Path = STUDY_CSV, runs: Sequence[Path] = PAPER_G
         return {}
     gail_to = _gail_median_to(seeds, REACHED)
     gail_cpu, gail_crit, _ = mean_time_to_expert([s.log for s in seeds])
+    gail_cpus = cpu_kinds([str(s.run_dir) for s in seeds])
     paper_ratio = get_task("hopper").paper_ratio(4)
     over = f"{len(seeds)} seeds, the median of their interactions and the mean of their CPU times: " \
         if len(seeds) > 1 else ""
@@ -420,7 +424,8 @@ def paper_gail_lines(study_csv: Path = STUDY_CSV, runs: Sequence[Path] = PAPER_G
         v = _c3_verdict(gail_cpu / ours_cpu, gail_crit, ours_crit)
         c3.append(f"  - the study's `{r['variant']}` (Ours' CPU time: {cpu_time_kind(dirs)}): CPU s to the "
                   f"expert: GAIL {gail_cpu:,.0f}, Ours {ours_cpu:,.0f}; ratio {gail_cpu / ours_cpu:.2f} (paper "
-                  f"{paper_ratio:.2f}), criteria GAIL {gail_crit} / Ours {ours_crit}: {v}")
+                  f"{paper_ratio:.2f}), criteria GAIL {gail_crit} / Ours {ours_crit}; CPUs: GAIL {gail_cpus}, "
+                  f"Ours {cpu_kinds(dirs)}: {v}")
     return {"C2": c2, "C3": c3}
 
 
