@@ -373,13 +373,12 @@ def _c2_against(ours: float, gail: tuple[float, float], budget: int) -> tuple[st
     (low, high; ``budget``: a finished seed's interactions): decided where the whole range is on one
     side of ten times Ours'. GAIL's median in words, the reason and the verdict."""
     low, high = gail
-    if not np.isfinite(ours):
-        return _n(high), "Ours never reached it", UNTESTABLE
+    if not np.isfinite(ours) or np.isfinite(low) and low == high:  # one cell's rule: a known median
+        verdict, what = _c2_verdict(ours, low, budget, UNTESTABLE)
+        return _n(high), what, verdict
     if not np.isfinite(low):  # the median seed ran its whole budget without reaching it
         verdict = HOLDS if budget / ours >= 10 else UNTESTABLE
         return "never", f"GAIL's median seed never reached it in {budget:,}: ratio > {budget / ours:.1f}", verdict
-    if low == high:
-        return _n(low), f"GAIL / Ours = {low / ours:.1f}", HOLDS if low / ours >= 10 else FAILS
     verdict = HOLDS if low / ours >= 10 else FAILS if high / ours < 10 else UNTESTABLE
     early = "a seed stopped early below it decides GAIL's median"
     if np.isfinite(high):
